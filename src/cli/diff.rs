@@ -1,0 +1,139 @@
+//! `repro diff A.toml B.toml`: both parameter sets run against one cache (so every entry they
+//! have in common is computed once), then (1) the parameters that differ, (2) the stages each
+//! difference reaches, (3) the rows of every results table whose values differ.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::config::Plan;
+use crate::pipeline::key::{explain, value_diff};
+use crate::pipeline::runner::Artifact;
+use crate::pipeline::{Column, Mode, Pipeline, Publish, Report, Store, Table, Walk};
+
+pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_rows: usize, progress: bool) -> anyhow::Result<i32> {
+    let (pa, pb) = (super::load_plan(a)?, super::load_plan(b)?);
+    println!("parameters that differ ({} -> {}):", a.display(), b.display());
+    let va = serde_json::to_value(&pa)?;
+    let vb = serde_json::to_value(&pb)?;
+    let params = value_diff("", Some(&va), Some(&vb));
+    if params.is_empty() {
+        println!("  (none)");
+    }
+    for (path, o, n) in &params {
+        let s = |v: &Option<serde_json::Value>| v.as_ref().map_or("(absent)".into(), |v| v.to_string());
+        println!("  {path}: {} -> {}", s(o), s(n));
+    }
+    let all = vec!["all".to_string()];
+    let ra = Walk { pipeline, plan: &pa, store, progress }.walk(&all, Mode::Execute).map_err(anyhow::Error::msg)?;
+    let rb = Walk { pipeline, plan: &pb, store, progress }.walk(&all, Mode::Execute).map_err(anyhow::Error::msg)?;
+
+    println!("stages:");
+    let mut failed = false;
+    for (x, y) in ra.iter().zip(&rb) {
+        let label = match (&x.preimage, &y.preimage, x.state.is_error() || y.state.is_error()) {
+            (_, _, true) => {
+                failed = true;
+                let s = |r: &Report| match &r.state {
+                    crate::pipeline::State::Failed(e) => format!("failed: {e}"),
+                    crate::pipeline::State::NotImplemented => "not implemented yet".into(),
+                    _ => "ran".into(),
+                };
+                format!("A {}; B {}", s(x), s(y))
+            }
+            (Some(p), Some(q), _) if x.key == y.key => {
+                let _ = (p, q);
+                "same key: computed once, shared".into()
+            }
+            (Some(p), Some(q), _) => {
+                let why: Vec<String> = explain(p, q).iter().map(|d| d.to_string()).collect();
+                format!("differs: {}", why.join("; "))
+            }
+            _ => "not reached (an upstream stage did not complete)".into(),
+        };
+        println!("  {:<13} {label}", x.stage);
+    }
+
+    println!("results:");
+    let tables = |rs: &[Report]| -> BTreeMap<String, Artifact> {
+        rs.iter()
+            .flat_map(|r| r.outputs.iter())
+            .filter_map(|a| match &a.record.publish {
+                Publish::Results(f) if f.ends_with(".parquet") => Some((f.clone(), a.clone())),
+                _ => None,
+            })
+            .collect()
+    };
+    let (ta, tb) = (tables(&ra), tables(&rb));
+    for (name, x) in &ta {
+        let Some(y) = tb.get(name) else {
+            println!("  {name}: only in A");
+            continue;
+        };
+        if x.record.hash == y.record.hash {
+            println!("  {name}: identical");
+            continue;
+        }
+        let (t, u) = (Table::from_parquet(&x.bytes)?, Table::from_parquet(&y.bytes)?);
+        compare(name, &t, &u, max_rows);
+    }
+    for name in tb.keys().filter(|n| !ta.contains_key(*n)) {
+        println!("  {name}: only in B");
+    }
+    Ok(if failed { 1 } else { 0 })
+}
+
+/// Rows are matched by their leading non-float columns (and, among rows with equal leading
+/// values, by order); every other column is compared value by value.
+fn compare(name: &str, a: &Table, b: &Table, max_rows: usize) {
+    let lead = |t: &Table| t.columns.iter().take_while(|(_, c)| !matches!(c, Column::F64(_))).count();
+    let nk = lead(a).min(lead(b));
+    let key = |t: &Table, i: usize| -> String {
+        t.columns[..nk].iter().map(|(n, c)| format!("{n}={}", c.cell(i))).collect::<Vec<_>>().join(" ")
+    };
+    let index = |t: &Table| {
+        let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+        let mut out = BTreeMap::new();
+        for i in 0..t.height() {
+            let k = key(t, i);
+            let n = seen.entry(k.clone()).or_insert(0);
+            out.insert((k, *n), i);
+            *n += 1;
+        }
+        out
+    };
+    let (ia, ib) = (index(a), index(b));
+    let mut lines = Vec::new();
+    let mut differing = 0;
+    for ((k, n), &i) in &ia {
+        let Some(&j) = ib.get(&(k.clone(), *n)) else {
+            differing += 1;
+            lines.push(format!("    {k}: only in A"));
+            continue;
+        };
+        let mut cells = Vec::new();
+        for (cname, ca) in &a.columns[nk..] {
+            let Ok(cb) = b.column(cname) else { continue };
+            let (x, y) = (ca.cell(i), cb.cell(j));
+            if x != y {
+                let change = match (ca, cb) {
+                    (Column::F64(p), Column::F64(q)) if p[i] != 0.0 => format!(" ({:+.3}%)", (q[j] / p[i] - 1.0) * 100.0),
+                    _ => String::new(),
+                };
+                cells.push(format!("{cname} {x} -> {y}{change}"));
+            }
+        }
+        if !cells.is_empty() {
+            differing += 1;
+            lines.push(format!("    {k}: {}", cells.join(", ")));
+        }
+    }
+    for (k, _) in ib.keys().filter(|k| !ia.contains_key(*k)) {
+        differing += 1;
+        lines.push(format!("    {k}: only in B"));
+    }
+    let shown = if lines.len() > max_rows { format!(" (first {max_rows} shown; --max-rows to see more)") } else { String::new() };
+    println!("  {name}: {differing} of {} rows differ{shown}", ia.len().max(ib.len()));
+    for l in lines.iter().take(max_rows) {
+        println!("{l}");
+    }
+}

@@ -1,0 +1,164 @@
+//! The command line. Arguments are parsed and the configuration validated into a [`Plan`]
+//! before anything runs or is written; errors map to exit codes here and nowhere else:
+//! 0 success, 1 a stage failed or is not implemented (or `--dry-run` found work), 2 bad
+//! arguments or configuration.
+
+mod diff;
+mod gc;
+mod show;
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+
+use crate::config::Plan;
+use crate::pipeline::publish::Destinations;
+use crate::pipeline::{Mode, Report, Store, Walk};
+
+#[derive(Debug, Parser)]
+#[command(name = "repro", version, about = "Regenerates Deng & Cai (2010) from one configuration file")]
+pub struct Cli {
+    /// The parameter set.
+    #[arg(long, global = true, default_value = "pipeline.toml")]
+    pub config: PathBuf,
+    /// The content-addressed cache.
+    #[arg(long, global = true, default_value = "cache")]
+    pub cache_dir: PathBuf,
+    /// Where Parquet results and manifest.json go.
+    #[arg(long, global = true, default_value = "results")]
+    pub results_dir: PathBuf,
+    /// Where PNG figures go [default: `figures` beside the results directory].
+    #[arg(long, global = true)]
+    pub figures_dir: Option<PathBuf>,
+    /// Worker threads [default: all cores]. Results do not depend on it.
+    #[arg(long, global = true)]
+    pub jobs: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run stages (default: all) and what they need upstream.
+    Run {
+        /// Stage ids, or `all`.
+        #[arg(default_value = "all")]
+        stages: Vec<String>,
+        /// Print what would run and why; exit 0 if nothing would, 1 otherwise.
+        #[arg(long)]
+        dry_run: bool,
+    },
+    /// Every stage: fresh, stale (with the reason) or missing.
+    Status,
+    /// Why a stage would rerun, field by field.
+    #[command(alias = "why")]
+    Explain { stage: String },
+    /// Run two parameter sets (sharing the cache) and compare parameters, stages and results.
+    Diff {
+        a: PathBuf,
+        b: PathBuf,
+        /// Differing rows printed per table at most.
+        #[arg(long, default_value_t = 20)]
+        max_rows: usize,
+    },
+    /// Remove cache entries that the given configurations (default: --config) do not reach.
+    Gc {
+        configs: Vec<PathBuf>,
+        #[arg(long)]
+        dry_run: bool,
+    },
+}
+
+/// Parses arguments, runs, and returns the process exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    match run(&cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            e.downcast_ref::<Exit>().map_or(1, |x| x.0)
+        }
+    }
+}
+
+/// An error that carries its exit code.
+#[derive(Debug)]
+pub struct Exit(pub i32);
+impl std::fmt::Display for Exit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "exit {}", self.0)
+    }
+}
+impl std::error::Error for Exit {}
+
+/// Loads a plan; a bad configuration is exit code 2.
+pub fn load_plan(path: &Path) -> anyhow::Result<Plan> {
+    Plan::load(path).map_err(|e| anyhow::Error::new(Exit(2)).context(e.to_string()))
+}
+
+fn run(cli: &Cli) -> anyhow::Result<i32> {
+    if let Some(j) = cli.jobs {
+        if j == 0 {
+            eprintln!("error: --jobs 0: must be at least 1");
+            return Ok(2);
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(j).build_global()?;
+    }
+    let pipeline = crate::stages::pipeline();
+    let store = Store::new(&cli.cache_dir);
+    let progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    match &cli.command {
+        Command::Run { stages, dry_run } => {
+            let plan = load_plan(&cli.config)?;
+            let walk = Walk { pipeline: &pipeline, plan: &plan, store: &store, progress };
+            if *dry_run {
+                let reports = walk.walk(stages, Mode::Inspect).map_err(usage)?;
+                show::status(&reports);
+                return Ok(if reports.iter().all(|r| r.state.is_fresh()) { 0 } else { 1 });
+            }
+            let reports = walk.walk(stages, Mode::Execute).map_err(usage)?;
+            publish(cli, &reports)?;
+            show::run(&reports);
+            Ok(if reports.iter().all(|r| r.state.is_fresh() || matches!(r.state, crate::pipeline::State::Computed { .. })) { 0 } else { 1 })
+        }
+        Command::Status => {
+            let plan = load_plan(&cli.config)?;
+            let walk = Walk { pipeline: &pipeline, plan: &plan, store: &store, progress };
+            show::status(&walk.walk(&["all".into()], Mode::Inspect).map_err(usage)?);
+            Ok(0)
+        }
+        Command::Explain { stage } => {
+            let plan = load_plan(&cli.config)?;
+            let walk = Walk { pipeline: &pipeline, plan: &plan, store: &store, progress };
+            let reports = walk.walk(std::slice::from_ref(stage), Mode::Inspect).map_err(usage)?;
+            show::explain(stage, &reports, &store);
+            Ok(0)
+        }
+        Command::Diff { a, b, max_rows } => diff::diff(&pipeline, &store, a, b, *max_rows, progress),
+        Command::Gc { configs, dry_run } => {
+            let configs = if configs.is_empty() { vec![cli.config.clone()] } else { configs.clone() };
+            gc::gc(&pipeline, &store, &configs, *dry_run)
+        }
+    }
+}
+
+fn usage(msg: String) -> anyhow::Error {
+    anyhow::Error::new(Exit(2)).context(msg)
+}
+
+fn destinations(cli: &Cli) -> Destinations {
+    let figures = cli.figures_dir.clone().unwrap_or_else(|| cli.results_dir.with_file_name("figures"));
+    Destinations { results: cli.results_dir.clone(), figures }
+}
+
+fn publish(cli: &Cli, reports: &[Report]) -> anyhow::Result<()> {
+    destinations(cli).publish(reports)?;
+    Ok(())
+}

@@ -1,0 +1,74 @@
+//! How reports are printed.
+
+use crate::pipeline::{Report, State, Store};
+
+fn line(r: &Report) -> String {
+    match &r.state {
+        State::Fresh => "fresh".into(),
+        State::Computed { wall_s, cases_computed, cases_cached } => {
+            let cases = cases_computed + cases_cached;
+            if cases > 0 {
+                format!("computed in {wall_s:.2} s ({cases_computed} of {cases} cases computed, {cases_cached} cached)")
+            } else {
+                format!("computed in {wall_s:.2} s")
+            }
+        }
+        State::Stale { reasons } => {
+            let first = reasons.first().map(|d| d.to_string()).unwrap_or_default();
+            let more = if reasons.len() > 1 { format!(" (+{} more; see `repro explain {}`)", reasons.len() - 1, r.stage) } else { String::new() };
+            format!("stale: {first}{more}")
+        }
+        State::Missing => "missing (never run)".into(),
+        State::Waiting { upstream } => format!("waiting for {upstream}"),
+        State::Failed(e) => format!("FAILED: {e}"),
+        State::NotImplemented => "not implemented yet".into(),
+    }
+}
+
+fn warnings(reports: &[Report]) {
+    for r in reports {
+        for w in &r.warnings {
+            eprintln!("warning: stage {}: damaged cache entry not used, recomputed: {w}", r.stage);
+        }
+    }
+}
+
+pub fn run(reports: &[Report]) {
+    warnings(reports);
+    for r in reports {
+        println!("{:<13} {}", r.stage, line(r));
+    }
+    for r in reports {
+        match &r.state {
+            State::NotImplemented => eprintln!("error: stage {}: not implemented yet", r.stage),
+            State::Failed(e) => eprintln!("error: stage {}: {e}", r.stage),
+            _ => {}
+        }
+    }
+}
+
+pub fn status(reports: &[Report]) {
+    for r in reports {
+        println!("{:<13} {}", r.stage, line(r));
+    }
+}
+
+pub fn explain(stage: &str, reports: &[Report], store: &Store) {
+    let Some(r) = reports.iter().find(|r| r.stage == stage) else { return };
+    match &r.state {
+        State::Fresh => println!("{stage} is fresh: key {} matches the cache", r.key.as_deref().unwrap_or("")),
+        State::Stale { reasons } => {
+            println!("{stage} would rerun because:");
+            for d in reasons {
+                println!("  - {d}");
+            }
+        }
+        State::Missing => println!("{stage} would run: it has never run with this cache ({})", store.root().display()),
+        State::NotImplemented => println!("{stage} cannot run: not implemented yet"),
+        State::Waiting { upstream } => {
+            println!("{stage} depends on {upstream}, which must run first; it reruns if {upstream}'s outputs change.");
+            explain(upstream, reports, store);
+        }
+        State::Computed { .. } | State::Failed(_) => println!("{stage}: {}", line(r)),
+    }
+}

@@ -1,0 +1,16 @@
+//! The generic engine: a DAG of stages, a content-addressed cache, publishing. It knows
+//! nothing about bridges; `crate::stages` plugs the study into it.
+
+pub mod fingerprint;
+pub mod key;
+pub mod publish;
+pub mod runner;
+pub mod stage;
+pub mod store;
+pub mod table;
+
+pub use key::{Dirty, Preimage};
+pub use runner::{Mode, Pipeline, Report, State, Walk};
+pub use stage::{CaseSpec, Ctx, Output, Stage, StageError};
+pub use store::{Publish, Store};
+pub use table::{Column, Table};

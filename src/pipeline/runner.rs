@@ -1,0 +1,281 @@
+//! Walks the DAG: decides per stage fresh / stale / missing, runs what must run, and reports.
+
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use super::key::{explain, Dirty, KeyKind, Preimage, KEY_SCHEMA};
+use super::stage::{Ctx, Stage, StageError};
+use super::store::{Lookup, OutputRecord, StageEntry, Store};
+
+/// The stages of a study, in an order where every stage comes after its dependencies.
+pub struct Pipeline<P> {
+    stages: Vec<Box<dyn Stage<P>>>,
+}
+
+impl<P> Pipeline<P> {
+    /// Checks that ids are unique and that every dependency is declared earlier.
+    pub fn new(stages: Vec<Box<dyn Stage<P>>>) -> Result<Self, String> {
+        for (i, s) in stages.iter().enumerate() {
+            if stages[..i].iter().any(|t| t.id() == s.id()) {
+                return Err(format!("stage {} is declared twice", s.id()));
+            }
+            for d in s.deps() {
+                if !stages[..i].iter().any(|t| t.id() == *d) {
+                    return Err(format!("stage {} depends on {d}, which is not declared before it", s.id()));
+                }
+            }
+        }
+        Ok(Self { stages })
+    }
+
+    pub fn ids(&self) -> Vec<&'static str> {
+        self.stages.iter().map(|s| s.id()).collect()
+    }
+
+    pub fn stage(&self, id: &str) -> Option<&dyn Stage<P>> {
+        self.stages.iter().find(|s| s.id() == id).map(|s| s.as_ref())
+    }
+
+    /// The targets and everything upstream of them, in pipeline order. `all` selects every stage.
+    pub fn closure(&self, targets: &[String]) -> Result<Vec<usize>, String> {
+        let mut want = vec![false; self.stages.len()];
+        for t in targets {
+            if t == "all" {
+                want.iter_mut().for_each(|w| *w = true);
+                continue;
+            }
+            let i = self.index(t).ok_or_else(|| {
+                format!("unknown stage `{t}`; stages are: all, {}", self.ids().join(", "))
+            })?;
+            want[i] = true;
+        }
+        for i in (0..self.stages.len()).rev() {
+            if want[i] {
+                for d in self.stages[i].deps() {
+                    want[self.index(d).expect("checked in new")] = true;
+                }
+            }
+        }
+        Ok((0..self.stages.len()).filter(|&i| want[i]).collect())
+    }
+
+    fn index(&self, id: &str) -> Option<usize> {
+        self.stages.iter().position(|s| s.id() == id)
+    }
+}
+
+/// Run the stages that need it, or only look.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Execute,
+    Inspect,
+}
+
+/// What happened to (or would happen to) one stage.
+#[derive(Debug, Clone)]
+pub enum State {
+    Fresh,
+    Computed { wall_s: f64, cases_computed: usize, cases_cached: usize },
+    /// Inspect mode: it would run; the reasons, or none when it never ran.
+    Stale { reasons: Vec<Dirty> },
+    Missing,
+    /// Its inputs are not known yet because an upstream stage must run (or failed) first.
+    Waiting { upstream: &'static str },
+    Failed(String),
+    NotImplemented,
+}
+
+impl State {
+    pub fn is_fresh(&self) -> bool {
+        matches!(self, State::Fresh)
+    }
+    pub fn is_error(&self) -> bool {
+        matches!(self, State::Failed(_) | State::NotImplemented)
+    }
+}
+
+/// A stage's outputs as they are available downstream.
+#[derive(Debug, Clone)]
+pub struct Artifact {
+    pub record: OutputRecord,
+    pub bytes: Arc<Vec<u8>>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Report {
+    pub stage: &'static str,
+    pub state: State,
+    pub key: Option<String>,
+    pub preimage: Option<Preimage>,
+    pub outputs: Vec<Artifact>,
+    /// Damaged cache entries found on the way (they were not used).
+    pub warnings: Vec<String>,
+    pub wall_s: Option<f64>,
+}
+
+/// Settings of one walk.
+pub struct Walk<'a, P> {
+    pub pipeline: &'a Pipeline<P>,
+    pub plan: &'a P,
+    pub store: &'a Store,
+    pub progress: bool,
+}
+
+impl<P: Sync> Walk<'_, P> {
+    /// Visits the closure of `targets` in order; in `Execute` mode runs what is not fresh.
+    pub fn walk(&self, targets: &[String], mode: Mode) -> Result<Vec<Report>, String> {
+        let order = self.pipeline.closure(targets)?;
+        let mut avail: BTreeMap<&'static str, Vec<Artifact>> = BTreeMap::new();
+        let mut reports = Vec::new();
+        for i in order {
+            let stage = self.pipeline.stages[i].as_ref();
+            let report = self.visit(stage, &avail, mode);
+            if matches!(report.state, State::Fresh | State::Computed { .. }) {
+                avail.insert(stage.id(), report.outputs.clone());
+            }
+            reports.push(report);
+        }
+        Ok(reports)
+    }
+
+    fn visit(&self, stage: &dyn Stage<P>, avail: &BTreeMap<&'static str, Vec<Artifact>>, mode: Mode) -> Report {
+        let mut report = Report {
+            stage: stage.id(),
+            state: State::Missing,
+            key: None,
+            preimage: None,
+            outputs: Vec::new(),
+            warnings: Vec::new(),
+            wall_s: None,
+        };
+        if !stage.implemented() {
+            report.state = State::NotImplemented;
+            return report;
+        }
+        let mut inputs = BTreeMap::new();
+        for d in stage.deps() {
+            let Some(arts) = avail.get(d) else {
+                report.state = State::Waiting { upstream: d };
+                return report;
+            };
+            for a in arts {
+                inputs.insert(format!("{d}/{}", a.record.name), (a.record.hash.clone(), a.bytes.clone()));
+            }
+        }
+        let pre = Preimage {
+            schema: KEY_SCHEMA,
+            stage: stage.id().to_string(),
+            stage_version: stage.version(),
+            code: stage.code(),
+            params: stage.params(self.plan),
+            inputs: inputs.iter().map(|(k, (h, _))| (k.clone(), h.clone())).collect(),
+        };
+        let key = pre.key(KeyKind::Stage);
+        report.key = Some(key.clone());
+        report.preimage = Some(pre.clone());
+
+        match self.store.get_stage(stage.id(), &key) {
+            Lookup::Hit(entry) => match self.load(&entry) {
+                Ok(outputs) => {
+                    report.outputs = outputs;
+                    report.wall_s = Some(entry.wall_s);
+                    report.state = State::Fresh;
+                    if mode == Mode::Execute && self.store.get_ref(stage.id()).as_ref() != Some(&pre) {
+                        let _ = self.store.put_ref(&pre);
+                    }
+                    return report;
+                }
+                Err(why) => report.warnings.push(why),
+            },
+            Lookup::Corrupt(why) => report.warnings.push(why),
+            Lookup::Miss => {}
+        }
+
+        if mode == Mode::Inspect {
+            report.state = match self.store.get_ref(stage.id()) {
+                Some(old) => {
+                    let mut reasons = explain(&old, &pre);
+                    if reasons.is_empty() {
+                        // Same pre-image as the last run, but its entry is gone or damaged.
+                        reasons.push(Dirty::Input { name: "(cache entry missing or damaged)".into(), old: None, new: None });
+                    }
+                    State::Stale { reasons }
+                }
+                None => State::Missing,
+            };
+            return report;
+        }
+
+        let t0 = Instant::now();
+        let ctx = Ctx {
+            plan: self.plan,
+            stage: stage.id(),
+            version: stage.version(),
+            code: pre.code.clone(),
+            inputs: &inputs,
+            store: self.store,
+            progress: self.progress,
+            case_keys: Mutex::new(Vec::new()),
+            computed: AtomicUsize::new(0),
+            cached: AtomicUsize::new(0),
+        };
+        match stage.run(&ctx).and_then(|outs| self.commit(&pre, &key, outs, &ctx, t0)) {
+            Ok(outputs) => {
+                let wall_s = t0.elapsed().as_secs_f64();
+                report.outputs = outputs;
+                report.wall_s = Some(wall_s);
+                report.state = State::Computed {
+                    wall_s,
+                    cases_computed: ctx.computed.load(Ordering::Relaxed),
+                    cases_cached: ctx.cached.load(Ordering::Relaxed),
+                };
+            }
+            Err(StageError::NotImplemented) => report.state = State::NotImplemented,
+            Err(e) => report.state = State::Failed(e.to_string()),
+        }
+        report
+    }
+
+    /// Loads and verifies every output of a cached entry.
+    fn load(&self, entry: &StageEntry) -> Result<Vec<Artifact>, String> {
+        entry
+            .outputs
+            .iter()
+            .map(|r| {
+                let bytes = self.store.get_object(&r.hash).map_err(|e| {
+                    format!("stage {} entry {}: output {}: {e}", entry.preimage.stage, &entry.key[..12], r.name)
+                })?;
+                Ok(Artifact { record: r.clone(), bytes: Arc::new(bytes) })
+            })
+            .collect()
+    }
+
+    /// Stores objects, then the entry (last), then the ref.
+    fn commit(
+        &self,
+        pre: &Preimage,
+        key: &str,
+        outs: Vec<super::stage::Output>,
+        ctx: &Ctx<P>,
+        t0: Instant,
+    ) -> Result<Vec<Artifact>, StageError> {
+        let mut arts = Vec::new();
+        for o in outs {
+            let hash = self.store.put_object(&o.bytes)?;
+            let record = OutputRecord { name: o.name, hash, size: o.bytes.len() as u64, publish: o.publish };
+            arts.push(Artifact { record, bytes: Arc::new(o.bytes) });
+        }
+        let entry = StageEntry {
+            key: key.to_string(),
+            preimage: pre.clone(),
+            outputs: arts.iter().map(|a| a.record.clone()).collect(),
+            cases: std::mem::take(&mut *ctx.case_keys.lock().expect("case keys")),
+            wall_s: t0.elapsed().as_secs_f64(),
+        };
+        self.store.put_stage(&entry)?;
+        self.store.put_ref(pre)?;
+        Ok(arts)
+    }
+}

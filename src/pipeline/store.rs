@@ -1,0 +1,280 @@
+//! The content-addressed cache on disk.
+//!
+//! ```text
+//! cache/objects/ab/<blake3 of bytes>      artifact bytes (Parquet, PNG), named by content
+//! cache/stages/<stage>/<key>.json         stage entry: pre-image, outputs, case keys
+//! cache/cases/<stage>/ab/<key>.json       one case's result with its content hash
+//! cache/refs/<stage>.json                 pre-image of the stage's last run (for `explain`)
+//! ```
+//!
+//! Every file is written to a temporary file in its own directory, fsynced and renamed into
+//! place, so a reader sees either nothing or a complete file. A stage entry is written only
+//! after all of its objects, so a writer killed half way leaves no entry that points at missing
+//! data. Every read is verified (objects against their name, case results against their
+//! recorded hash, entries against their key); what fails is reported as [`Lookup::Corrupt`] and
+//! recomputed by the caller, never used. Concurrent writers of one key write identical content;
+//! the last rename wins and both finish. There is no lock file to leave behind.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use serde_json::Value;
+use thiserror::Error;
+
+use super::key::{content_hash, KeyKind, Preimage};
+
+#[derive(Debug, Error)]
+pub enum StoreError {
+    #[error("cache I/O at {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("cache object {0} is missing")]
+    MissingObject(String),
+    #[error("cache object {hash} is corrupt: {why}")]
+    CorruptObject { hash: String, why: String },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
+    move |source| StoreError::Io { path: path.to_path_buf(), source }
+}
+
+/// The result of looking an entry up.
+#[derive(Debug)]
+pub enum Lookup<T> {
+    Hit(T),
+    Miss,
+    /// The entry exists but cannot be trusted; the text says why.
+    Corrupt(String),
+}
+
+/// Where a stage output is published besides the cache.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Publish {
+    No,
+    /// A file in the results directory.
+    Results(String),
+    /// A file in the figures directory.
+    Figures(String),
+}
+
+/// One output of a stage as recorded in its entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OutputRecord {
+    pub name: String,
+    pub hash: String,
+    pub size: u64,
+    pub publish: Publish,
+}
+
+/// A completed stage: written last, after its objects.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StageEntry {
+    pub key: String,
+    pub preimage: Preimage,
+    pub outputs: Vec<OutputRecord>,
+    /// Keys of the case entries this run used (kept alive by `gc`).
+    pub cases: Vec<String>,
+    /// Seconds the stage took when it was computed (provenance only).
+    pub wall_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CaseEntry {
+    pub key: String,
+    pub case: String,
+    pub result: Value,
+    /// Content hash of the canonical JSON of `result`.
+    pub hash: String,
+}
+
+#[derive(Debug, Clone)]
+pub struct Store {
+    root: PathBuf,
+}
+
+impl Store {
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        Self { root: root.into() }
+    }
+
+    pub fn root(&self) -> &Path {
+        &self.root
+    }
+
+    fn object_path(&self, hash: &str) -> PathBuf {
+        self.root.join("objects").join(&hash[..2]).join(hash)
+    }
+
+    fn stage_path(&self, stage: &str, key: &str) -> PathBuf {
+        self.root.join("stages").join(stage).join(format!("{key}.json"))
+    }
+
+    fn case_path(&self, stage: &str, key: &str) -> PathBuf {
+        self.root.join("cases").join(stage).join(&key[..2]).join(format!("{key}.json"))
+    }
+
+    fn ref_path(&self, stage: &str) -> PathBuf {
+        self.root.join("refs").join(format!("{stage}.json"))
+    }
+
+    /// Stores bytes under their content hash (rewriting a damaged copy) and returns the hash.
+    pub fn put_object(&self, bytes: &[u8]) -> Result<String, StoreError> {
+        let hash = content_hash(bytes);
+        let path = self.object_path(&hash);
+        if fs::read(&path).map(|b| content_hash(&b) == hash).unwrap_or(false) {
+            return Ok(hash);
+        }
+        write_atomic(&path, bytes)?;
+        Ok(hash)
+    }
+
+    /// Reads an object and checks its bytes against its name.
+    pub fn get_object(&self, hash: &str) -> Result<Vec<u8>, StoreError> {
+        let path = self.object_path(hash);
+        let bytes = match fs::read(&path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Err(StoreError::MissingObject(hash.to_string()))
+            }
+            Err(e) => return Err(io(&path)(e)),
+        };
+        let found = content_hash(&bytes);
+        if found != hash {
+            return Err(StoreError::CorruptObject {
+                hash: hash.to_string(),
+                why: format!("{} bytes hash to {}", bytes.len(), &found[..12]),
+            });
+        }
+        Ok(bytes)
+    }
+
+    pub fn put_stage(&self, entry: &StageEntry) -> Result<(), StoreError> {
+        let path = self.stage_path(&entry.preimage.stage, &entry.key);
+        write_atomic(&path, &to_json(entry))
+    }
+
+    pub fn get_stage(&self, stage: &str, key: &str) -> Lookup<StageEntry> {
+        let path = self.stage_path(stage, key);
+        match read_json::<StageEntry>(&path) {
+            Lookup::Hit(e) if e.key != key || e.preimage.key(KeyKind::Stage) != key => {
+                Lookup::Corrupt(format!("{}: pre-image does not hash to its key", path.display()))
+            }
+            other => other,
+        }
+    }
+
+    pub fn put_case(&self, stage: &str, key: &str, case: &str, result: Value) -> Result<(), StoreError> {
+        let hash = content_hash(&to_json(&result));
+        let entry = CaseEntry { key: key.to_string(), case: case.to_string(), result, hash };
+        write_atomic(&self.case_path(stage, key), &to_json(&entry))
+    }
+
+    pub fn get_case(&self, stage: &str, key: &str) -> Lookup<CaseEntry> {
+        let path = self.case_path(stage, key);
+        match read_json::<CaseEntry>(&path) {
+            Lookup::Hit(e) if e.key != key || content_hash(&to_json(&e.result)) != e.hash => {
+                Lookup::Corrupt(format!("{}: result does not match its hash", path.display()))
+            }
+            other => other,
+        }
+    }
+
+    pub fn put_ref(&self, pre: &Preimage) -> Result<(), StoreError> {
+        write_atomic(&self.ref_path(&pre.stage), &to_json(pre))
+    }
+
+    pub fn get_ref(&self, stage: &str) -> Option<Preimage> {
+        match read_json(&self.ref_path(stage)) {
+            Lookup::Hit(p) => Some(p),
+            _ => None,
+        }
+    }
+
+    /// Every file under a cache sub-directory (`objects`, `stages`, `cases`), for `gc`.
+    pub fn files(&self, sub: &str) -> Vec<PathBuf> {
+        let mut out = Vec::new();
+        walk(&self.root.join(sub), &mut out);
+        out.sort();
+        out
+    }
+}
+
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(rd) = fs::read_dir(dir) else { return };
+    for e in rd.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            walk(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
+
+fn to_json<T: Serialize + ?Sized>(v: &T) -> Vec<u8> {
+    serde_json::to_vec(v).expect("cache records always serialise")
+}
+
+fn read_json<T: DeserializeOwned>(path: &Path) -> Lookup<T> {
+    match fs::read(path) {
+        Ok(bytes) => match serde_json::from_slice(&bytes) {
+            Ok(v) => Lookup::Hit(v),
+            Err(e) => Lookup::Corrupt(format!("{}: {e}", path.display())),
+        },
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Lookup::Miss,
+        Err(e) => Lookup::Corrupt(format!("{}: {e}", path.display())),
+    }
+}
+
+/// Writes `bytes` to `path` through a fsynced temporary file in the same directory.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    let dir = path.parent().expect("cache paths have a parent");
+    fs::create_dir_all(dir).map_err(io(dir))?;
+    let mut tmp = tempfile::Builder::new().prefix(".tmp-").tempfile_in(dir).map_err(io(dir))?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        // tempfile creates 0600; cache and results are ordinary readable files.
+        tmp.as_file().set_permissions(fs::Permissions::from_mode(0o644)).map_err(io(path))?;
+    }
+    tmp.write_all(bytes).map_err(io(path))?;
+    tmp.as_file().sync_all().map_err(io(path))?;
+    tmp.persist(path).map_err(|e| StoreError::Io { path: path.to_path_buf(), source: e.error })?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn objects_are_verified_and_damage_is_repaired() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::new(dir.path());
+        let h = s.put_object(b"hello").unwrap();
+        assert_eq!(s.get_object(&h).unwrap(), b"hello");
+        fs::write(s.object_path(&h), b"hell").unwrap();
+        assert!(matches!(s.get_object(&h), Err(StoreError::CorruptObject { .. })));
+        s.put_object(b"hello").unwrap();
+        assert_eq!(s.get_object(&h).unwrap(), b"hello");
+        assert!(matches!(s.get_object(&"0".repeat(64)), Err(StoreError::MissingObject(_))));
+    }
+
+    #[test]
+    fn case_entries_are_verified() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::new(dir.path());
+        let key = "ab".repeat(32);
+        s.put_case("coupled", &key, "b1", json!({"rd": 1.5})).unwrap();
+        assert!(matches!(s.get_case("coupled", &key), Lookup::Hit(_)));
+        let p = s.case_path("coupled", &key);
+        let text = fs::read_to_string(&p).unwrap().replace("1.5", "2.5");
+        fs::write(&p, text).unwrap();
+        assert!(matches!(s.get_case("coupled", &key), Lookup::Corrupt(_)));
+        fs::write(&p, b"{\"key\":").unwrap();
+        assert!(matches!(s.get_case("coupled", &key), Lookup::Corrupt(_)));
+        assert!(matches!(s.get_case("coupled", &"cd".repeat(32)), Lookup::Miss));
+    }
+}

@@ -1,0 +1,11 @@
+//! Road surface roughness (paper Section 4.3): the PSD of Eq. (4), profiles by Eq. (3), and the
+//! spectral estimates that check them. Pure functions; the random generator is passed in.
+
+mod class;
+pub mod psd;
+pub mod spectrum;
+pub mod synth;
+
+pub use class::{Convention, RoadClass};
+pub use psd::Psd;
+pub use synth::{synthesize, Profile, ProfileSpec};

@@ -1,0 +1,274 @@
+//! The engine on small test stages: freshness, invalidation, early cut-off, case granularity,
+//! damaged and half-written entries, concurrency.
+
+use std::sync::{Arc, Mutex};
+
+use repro::pipeline::{CaseSpec, Column, Ctx, Dirty, Mode, Output, Pipeline, Report, Stage, StageError, State, Store, Table, Walk};
+use serde_json::{json, Value};
+
+/// The plan of the test pipeline; `calls` records every computation (not part of any key).
+#[derive(Clone, Default)]
+struct P {
+    x: i64,
+    y: i64,
+    cases: Vec<i64>,
+    fail_case: Option<i64>,
+    calls: Arc<Mutex<Vec<String>>>,
+}
+
+impl P {
+    fn new(x: i64, y: i64, cases: &[i64]) -> Self {
+        P { x, y, cases: cases.to_vec(), ..Default::default() }
+    }
+    fn took(&self) -> Vec<String> {
+        std::mem::take(&mut *self.calls.lock().unwrap())
+    }
+}
+
+fn one(v: i64) -> Table {
+    Table::new().with("v", Column::I64(vec![v]))
+}
+
+fn read(ctx: &Ctx<P>, dep: &str) -> Result<i64, StageError> {
+    Ok(ctx.table(dep, "out")?.i64s("v")?[0])
+}
+
+/// `a` publishes x / 10: changing x inside a decade leaves its output bytes unchanged.
+struct A;
+impl Stage<P> for A {
+    fn id(&self) -> &'static str { "a" }
+    fn deps(&self) -> &'static [&'static str] { &[] }
+    fn code(&self) -> String { "code-a".into() }
+    fn params(&self, p: &P) -> Value { json!({ "x": p.x }) }
+    fn run(&self, ctx: &Ctx<P>) -> Result<Vec<Output>, StageError> {
+        ctx.plan.calls.lock().unwrap().push("a".into());
+        Ok(vec![Output::table("out", &one(ctx.plan.x / 10), Some("a.parquet"))?])
+    }
+}
+
+struct B;
+impl Stage<P> for B {
+    fn id(&self) -> &'static str { "b" }
+    fn deps(&self) -> &'static [&'static str] { &["a"] }
+    fn code(&self) -> String { "code-b".into() }
+    fn params(&self, p: &P) -> Value { json!({ "y": p.y }) }
+    fn run(&self, ctx: &Ctx<P>) -> Result<Vec<Output>, StageError> {
+        ctx.plan.calls.lock().unwrap().push("b".into());
+        let v = read(ctx, "a")? + ctx.plan.y;
+        Ok(vec![Output::table("out", &one(v), Some("b.parquet"))?])
+    }
+}
+
+/// `c` has one cached case per entry of `cases`, keyed by the case value and b's output hash.
+struct C;
+impl Stage<P> for C {
+    fn id(&self) -> &'static str { "c" }
+    fn deps(&self) -> &'static [&'static str] { &["b"] }
+    fn code(&self) -> String { "code-c".into() }
+    fn params(&self, p: &P) -> Value { json!({ "cases": p.cases }) }
+    fn run(&self, ctx: &Ctx<P>) -> Result<Vec<Output>, StageError> {
+        let b = read(ctx, "b")?;
+        let hb = ctx.input_hash("b", "out")?.to_string();
+        let specs: Vec<CaseSpec> = ctx.plan.cases.iter().map(|c| CaseSpec { id: format!("case{c}"), params: json!({ "c": c, "b": hb }) }).collect();
+        let out: Vec<i64> = ctx.cases(&specs, |i| {
+            let c = ctx.plan.cases[i];
+            ctx.plan.calls.lock().unwrap().push(format!("c{c}"));
+            if ctx.plan.fail_case == Some(c) {
+                return Err(StageError::failed("deliberate failure"));
+            }
+            Ok(b * 100 + c)
+        })?;
+        Ok(vec![Output::table("out", &Table::new().with("v", Column::I64(out)), Some("c.parquet"))?])
+    }
+}
+
+fn pipeline() -> Pipeline<P> {
+    Pipeline::new(vec![Box::new(A), Box::new(B), Box::new(C)]).unwrap()
+}
+
+fn run(store: &Store, p: &P) -> Vec<Report> {
+    let pl = pipeline();
+    Walk { pipeline: &pl, plan: p, store, progress: false }.walk(&["all".into()], Mode::Execute).unwrap()
+}
+
+fn inspect(store: &Store, p: &P, stage: &str) -> Vec<Report> {
+    let pl = pipeline();
+    Walk { pipeline: &pl, plan: p, store, progress: false }.walk(&[stage.into()], Mode::Inspect).unwrap()
+}
+
+fn states(rs: &[Report]) -> Vec<&'static str> {
+    rs.iter()
+        .map(|r| match r.state {
+            State::Fresh => "fresh",
+            State::Computed { .. } => "computed",
+            State::Failed(_) => "failed",
+            _ => "other",
+        })
+        .collect()
+}
+
+fn c_values(rs: &[Report]) -> Vec<i64> {
+    let out = rs.iter().find(|r| r.stage == "c").unwrap().outputs[0].bytes.clone();
+    Table::from_parquet(&out).unwrap().i64s("v").unwrap().to_vec()
+}
+
+#[test]
+fn second_run_is_fresh_and_computes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let p = P::new(10, 1, &[1, 2, 3]);
+    assert_eq!(states(&run(&store, &p)), ["computed"; 3]);
+    assert_eq!(p.took(), ["a", "b", "c1", "c2", "c3"]);
+    let again = run(&store, &p);
+    assert_eq!(states(&again), ["fresh"; 3]);
+    assert!(p.took().is_empty());
+    assert_eq!(c_values(&again), [201, 202, 203]);
+}
+
+#[test]
+fn a_changed_parameter_reruns_exactly_its_downstream_and_explain_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    run(&store, &P::new(10, 1, &[1, 2]));
+    let p = P::new(10, 5, &[1, 2]);
+    let looked = inspect(&store, &p, "b");
+    assert!(looked[0].state.is_fresh());
+    match &looked[1].state {
+        State::Stale { reasons } => assert_eq!(reasons, &[Dirty::Param { path: "y".into(), old: Some(json!(1)), new: Some(json!(5)) }]),
+        s => panic!("b should be stale, is {s:?}"),
+    }
+    assert_eq!(states(&run(&store, &p)), ["fresh", "computed", "computed"]);
+    assert_eq!(p.took(), ["b", "c1", "c2"]);
+}
+
+#[test]
+fn identical_upstream_bytes_cut_off_downstream() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    run(&store, &P::new(10, 1, &[1]));
+    let p = P::new(11, 1, &[1]); // 11 / 10 == 10 / 10
+    assert_eq!(states(&run(&store, &p)), ["computed", "fresh", "fresh"]);
+    assert_eq!(p.took(), ["a"]);
+}
+
+#[test]
+fn an_added_case_runs_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    run(&store, &P::new(10, 1, &[1, 2]));
+    let p = P::new(10, 1, &[1, 2, 7]);
+    let rs = run(&store, &p);
+    assert_eq!(p.took(), ["c7"]);
+    match rs[2].state {
+        State::Computed { cases_computed, cases_cached, .. } => assert_eq!((cases_computed, cases_cached), (1, 2)),
+        ref s => panic!("{s:?}"),
+    }
+    assert_eq!(c_values(&rs), [201, 202, 207]);
+}
+
+#[test]
+fn damaged_entries_are_reported_and_recomputed() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let p = P::new(10, 1, &[1, 2]);
+    let first = run(&store, &p);
+    p.took();
+    // Corrupt b's output object.
+    let hb = &first[1].outputs[0].record.hash;
+    let obj = dir.path().join("objects").join(&hb[..2]).join(hb);
+    std::fs::write(&obj, b"garbage").unwrap();
+    // Truncate a's stage entry.
+    let ka = first[0].key.clone().unwrap();
+    let entry = dir.path().join("stages/a").join(format!("{ka}.json"));
+    let text = std::fs::read(&entry).unwrap();
+    std::fs::write(&entry, &text[..text.len() / 2]).unwrap();
+    // Flip a value inside one case entry.
+    let case_file = store.files("cases").into_iter().next().unwrap();
+    let t = std::fs::read_to_string(&case_file).unwrap().replace("20", "99");
+    std::fs::write(&case_file, t).unwrap();
+
+    let rs = run(&store, &p);
+    assert!(!rs[0].warnings.is_empty() && !rs[1].warnings.is_empty(), "damage must be reported");
+    assert_eq!(states(&rs), ["computed", "computed", "fresh"]);
+    assert_eq!(p.took(), ["a", "b"]);
+    assert_eq!(c_values(&rs), [201, 202]);
+    // c stayed fresh (its key did not change); its damaged case is caught when it is read.
+    std::fs::remove_dir_all(dir.path().join("stages/c")).unwrap();
+    let rs = run(&store, &p);
+    assert_eq!(c_values(&rs), [201, 202]);
+    let took = p.took();
+    assert_eq!(took.len(), 1, "exactly the damaged case is recomputed: {took:?}");
+}
+
+#[test]
+fn a_killed_writer_leaves_nothing_that_is_trusted() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let p = P::new(10, 1, &[1]);
+    let first = run(&store, &p);
+    p.took();
+    // What a writer killed before its entry was written leaves: objects, temporary files, and
+    // no entry. Simulate it for every stage: remove the entries, leave debris behind.
+    std::fs::remove_dir_all(dir.path().join("stages")).unwrap();
+    std::fs::remove_dir_all(dir.path().join("cases")).unwrap();
+    std::fs::create_dir_all(dir.path().join("stages/b")).unwrap();
+    std::fs::write(dir.path().join("stages/b/.tmp-half"), b"{\"key\":\"").unwrap();
+    let kb = first[1].key.clone().unwrap();
+    std::fs::write(dir.path().join("stages/b").join(format!("{kb}.json")), b"{\"key\":\"").unwrap();
+    let rs = run(&store, &p);
+    assert_eq!(states(&rs), ["computed"; 3]);
+    assert_eq!(p.took(), ["a", "b", "c1"]);
+    assert_eq!(c_values(&rs), [201]);
+}
+
+#[test]
+fn a_failing_case_is_not_cached_and_the_others_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let mut p = P::new(10, 1, &[1, 2, 3]);
+    p.fail_case = Some(2);
+    let rs = run(&store, &p);
+    match &rs[2].state {
+        State::Failed(e) => assert!(e.contains("case case2") && e.contains("deliberate"), "{e}"),
+        s => panic!("{s:?}"),
+    }
+    p.took();
+    p.fail_case = None;
+    let rs = run(&store, &p);
+    assert_eq!(p.took(), ["c2"]);
+    assert_eq!(c_values(&rs), [201, 202, 203]);
+}
+
+#[test]
+fn concurrent_runs_on_one_cache_both_finish_with_the_same_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<i64> = (0..200).collect();
+    let results: Vec<Vec<i64>> = std::thread::scope(|s| {
+        let hs: Vec<_> = (0..2)
+            .map(|_| {
+                let store = Store::new(dir.path());
+                let cases = cases.clone();
+                s.spawn(move || c_values(&run(&store, &P::new(10, 1, &cases))))
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(results[0], results[1]);
+    let p = P::new(10, 1, &cases);
+    assert_eq!(states(&run(&Store::new(dir.path()), &p)), ["fresh"; 3]);
+}
+
+#[test]
+fn a_bad_dag_is_refused() {
+    struct Orphan;
+    impl Stage<P> for Orphan {
+        fn id(&self) -> &'static str { "orphan" }
+        fn deps(&self) -> &'static [&'static str] { &["nowhere"] }
+        fn code(&self) -> String { String::new() }
+        fn params(&self, _: &P) -> Value { Value::Null }
+        fn run(&self, _: &Ctx<P>) -> Result<Vec<Output>, StageError> { Ok(vec![]) }
+    }
+    assert!(Pipeline::new(vec![Box::new(Orphan) as Box<dyn Stage<P>>]).is_err());
+    assert!(pipeline().closure(&["zzz".into()]).unwrap_err().contains("unknown stage `zzz`"));
+    assert_eq!(pipeline().closure(&["b".into()]).unwrap(), [0, 1]);
+}
