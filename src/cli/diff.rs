@@ -113,8 +113,14 @@ fn compare(name: &str, a: &Table, b: &Table, max_rows: usize) {
         let mut cells = Vec::new();
         for (cname, ca) in &a.columns[nk..] {
             let Ok(cb) = b.column(cname) else { continue };
-            let (x, y) = (ca.cell(i), cb.cell(j));
+            let (mut x, mut y) = (ca.cell(i), cb.cell(j));
             if x != y {
+                if let (Column::F64(p), Column::F64(q)) = (ca, cb) {
+                    // Six significant digits, unless that hides the difference.
+                    if g6(p[i]) != g6(q[j]) {
+                        (x, y) = (g6(p[i]), g6(q[j]));
+                    }
+                }
                 let change = match (ca, cb) {
                     (Column::F64(p), Column::F64(q)) if p[i] != 0.0 => format!(" ({:+.3}%)", (q[j] / p[i] - 1.0) * 100.0),
                     _ => String::new(),
@@ -135,5 +141,20 @@ fn compare(name: &str, a: &Table, b: &Table, max_rows: usize) {
     println!("  {name}: {differing} of {} rows differ{shown}", ia.len().max(ib.len()));
     for l in lines.iter().take(max_rows) {
         println!("{l}");
+    }
+}
+
+/// A number with six significant digits, in plain or exponent notation.
+fn g6(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return v.to_string();
+    }
+    let e = v.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        let d = (5 - e).max(0) as usize;
+        let s = format!("{v:.d$}");
+        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+    } else {
+        format!("{v:.5e}")
     }
 }

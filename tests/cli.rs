@@ -1,0 +1,286 @@
+//! The real `repro` binary in a temporary directory: what a user sees.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const SMALL: &str = r#"
+seed = 7
+[design]
+main_bridges = [1]
+validation_bridges = []
+load_cases = [1]
+speeds_kmh = [30, 60]
+road_classes = ["good", "poor"]
+replicates = 2
+[road]
+convention = "omega-table"
+n1_cycle_per_m = 0.01
+n2_cycle_per_m = 3.0
+bands = 200
+spacing_m = 0.05
+approach_m = 30.0
+lead_m = 15.0
+run_out_m = 40.0
+sample_replicates = 1
+periodogram_points = 256
+[[bridges]]
+id = 1
+span_m = 9.14
+"#;
+
+struct Dir {
+    tmp: tempfile::TempDir,
+}
+
+impl Dir {
+    fn new(config: &str) -> Self {
+        let tmp = tempfile::tempdir().unwrap();
+        std::fs::write(tmp.path().join("pipeline.toml"), config).unwrap();
+        Dir { tmp }
+    }
+    fn path(&self) -> &Path {
+        self.tmp.path()
+    }
+    fn cmd(&self, args: &[&str]) -> Command {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_repro"));
+        c.args(args).current_dir(self.path());
+        c
+    }
+    fn run(&self, args: &[&str]) -> Out {
+        Out(self.cmd(args).output().unwrap())
+    }
+    fn write(&self, name: &str, text: &str) {
+        std::fs::write(self.path().join(name), text).unwrap();
+    }
+    fn read(&self, rel: &str) -> Vec<u8> {
+        std::fs::read(self.path().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
+    }
+}
+
+struct Out(Output);
+
+impl Out {
+    fn code(&self) -> i32 {
+        self.0.status.code().unwrap_or(-1)
+    }
+    fn stdout(&self) -> String {
+        String::from_utf8_lossy(&self.0.stdout).to_string()
+    }
+    fn stderr(&self) -> String {
+        String::from_utf8_lossy(&self.0.stderr).to_string()
+    }
+    fn all(&self) -> String {
+        format!("--- stdout\n{}--- stderr\n{}", self.stdout(), self.stderr())
+    }
+}
+
+fn results(d: &Dir) -> Vec<(String, Vec<u8>)> {
+    ["profiles_sample.parquet", "profiles_stats.parquet"].iter().map(|f| (f.to_string(), d.read(&format!("results/{f}")))).collect()
+}
+
+#[test]
+fn run_all_stops_at_unimplemented_stages_and_a_second_run_is_fresh() {
+    let d = Dir::new(SMALL);
+    let o = d.run(&["run", "all"]);
+    assert_eq!(o.code(), 1, "{}", o.all());
+    assert!(o.stdout().contains("profiles      computed"), "{}", o.all());
+    assert!(o.stderr().contains("stage coupled: not implemented yet"), "{}", o.all());
+    let o = d.run(&["run", "all"]);
+    assert!(o.stdout().contains("profiles      fresh"), "{}", o.all());
+    let o = d.run(&["run", "profiles"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert_eq!(o.stdout().trim(), "profiles      fresh");
+    let manifest: serde_json::Value = serde_json::from_slice(&d.read("results/manifest.json")).unwrap();
+    let rec = &manifest["files"]["results/profiles_stats.parquet"];
+    assert_eq!(rec["stage"], "profiles");
+    assert!(rec["rustc"].as_str().unwrap().starts_with("rustc"), "{rec}");
+    assert_eq!(rec["params"]["road"]["bands"], 200);
+}
+
+#[test]
+fn dry_run_exit_code_says_whether_anything_would_run() {
+    let d = Dir::new(SMALL);
+    let o = d.run(&["run", "profiles", "--dry-run"]);
+    assert_eq!(o.code(), 1, "{}", o.all());
+    assert!(o.stdout().contains("missing"), "{}", o.all());
+    assert!(!d.path().join("results").exists() && !d.path().join("cache").exists(), "a dry run writes nothing");
+    d.run(&["run", "profiles"]);
+    assert_eq!(d.run(&["run", "profiles", "--dry-run"]).code(), 0);
+}
+
+#[test]
+fn a_changed_parameter_is_named_by_status_and_explain() {
+    let d = Dir::new(SMALL);
+    d.run(&["run", "profiles"]);
+    d.write("pipeline.toml", &SMALL.replace("bands = 200", "bands = 100"));
+    let o = d.run(&["status"]);
+    assert!(o.stdout().contains("profiles      stale: parameter road.bands: 200 -> 100"), "{}", o.all());
+    assert!(o.stdout().contains("modes         not implemented yet"), "{}", o.all());
+    let o = d.run(&["explain", "profiles"]);
+    assert!(o.stdout().contains("- parameter road.bands: 200 -> 100"), "{}", o.all());
+    let o = d.run(&["why", "profiles"]);
+    assert!(o.stdout().contains("road.bands"), "{}", o.all());
+    let o = d.run(&["run", "profiles"]);
+    assert!(o.stdout().contains("computed"), "{}", o.all());
+    assert!(d.run(&["explain", "profiles"]).stdout().contains("fresh"));
+}
+
+#[test]
+fn a_corrupted_cache_object_is_detected_and_recomputed() {
+    let d = Dir::new(SMALL);
+    d.run(&["run", "profiles"]);
+    let before = results(&d);
+    let objects: Vec<PathBuf> = walk(&d.path().join("cache/objects"));
+    assert!(!objects.is_empty());
+    for (i, p) in objects.iter().enumerate() {
+        let mut b = std::fs::read(p).unwrap();
+        if i % 2 == 0 {
+            b.truncate(b.len() / 2);
+        } else {
+            let n = b.len() / 2;
+            b[n] ^= 0xff;
+        }
+        std::fs::write(p, b).unwrap();
+    }
+    std::fs::remove_dir_all(d.path().join("results")).unwrap();
+    let o = d.run(&["run", "profiles"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert!(o.stderr().contains("damaged cache entry not used"), "{}", o.all());
+    assert!(o.stdout().contains("computed"), "{}", o.all());
+    assert_eq!(results(&d), before);
+}
+
+#[test]
+fn jobs_1_and_jobs_2_give_byte_identical_results() {
+    let (a, b) = (Dir::new(SMALL), Dir::new(SMALL));
+    assert_eq!(a.run(&["--jobs", "1", "run", "profiles"]).code(), 0);
+    assert_eq!(b.run(&["run", "profiles", "--jobs", "2"]).code(), 0);
+    assert_eq!(results(&a), results(&b));
+}
+
+#[test]
+fn two_concurrent_runs_on_one_cache_both_finish() {
+    let d = Dir::new(&SMALL.replace("replicates = 2", "replicates = 40"));
+    let spawned: Vec<_> = (0..2).map(|_| d.cmd(&["run", "profiles"]).stdout(std::process::Stdio::null()).spawn().unwrap()).collect();
+    for mut c in spawned {
+        assert!(c.wait().unwrap().success());
+    }
+    let o = d.run(&["run", "profiles"]);
+    assert_eq!(o.stdout().trim(), "profiles      fresh", "{}", o.all());
+}
+
+#[test]
+fn a_run_killed_mid_way_leaves_a_cache_that_a_later_run_can_trust() {
+    let config = SMALL.replace("replicates = 2", "replicates = 400");
+    let reference = Dir::new(&config);
+    assert_eq!(reference.run(&["run", "profiles"]).code(), 0);
+    let d = Dir::new(&config);
+    for delay_ms in [50u64, 200, 400] {
+        let mut child = d.cmd(&["run", "profiles"]).spawn().unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+    }
+    let o = d.run(&["run", "profiles"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert_eq!(results(&d), results(&reference));
+}
+
+#[test]
+fn diff_names_parameters_stages_and_rows() {
+    let d = Dir::new(SMALL);
+    d.write("b.toml", &SMALL.replace("\"omega-table\"", "\"iso8608\""));
+    let o = d.run(&["diff", "pipeline.toml", "b.toml"]);
+    let out = o.stdout();
+    assert!(out.contains("road.convention: \"omega-table\" -> \"iso8608\""), "{}", o.all());
+    assert!(out.contains("road.phi_n0_m3.good: 4e-6 -> "), "{}", o.all());
+    assert!(out.contains("profiles      differs: parameter road.convention"), "{}", o.all());
+    assert!(out.contains("modes         A not implemented yet"), "{}", o.all());
+    assert!(out.contains("profiles_stats.parquet: 2 of 2 rows differ"), "{}", o.all());
+    assert!(out.contains("road_class=good profiles=4: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
+    // The same config on both sides shares everything.
+    let o = d.run(&["diff", "pipeline.toml", "pipeline.toml"]);
+    assert!(o.stdout().contains("profiles      same key"), "{}", o.all());
+    assert!(o.stdout().contains("profiles_stats.parquet: identical"), "{}", o.all());
+}
+
+#[test]
+fn gc_removes_what_the_config_does_not_reach() {
+    let d = Dir::new(SMALL);
+    d.write("b.toml", &SMALL.replace("bands = 200", "bands = 150"));
+    d.run(&["run", "profiles"]);
+    d.run(&["--config", "b.toml", "run", "profiles"]);
+    let n = walk(&d.path().join("cache")).len();
+    let o = d.run(&["gc", "--dry-run"]);
+    assert!(o.stdout().contains("would remove"), "{}", o.all());
+    assert_eq!(walk(&d.path().join("cache")).len(), n, "a dry run removes nothing");
+    let o = d.run(&["gc"]);
+    assert!(o.stdout().contains("removed"), "{}", o.all());
+    assert!(walk(&d.path().join("cache")).len() < n);
+    assert_eq!(d.run(&["run", "profiles"]).stdout().trim(), "profiles      fresh");
+    assert!(d.run(&["--config", "b.toml", "run", "profiles"]).stdout().contains("computed"));
+    // Both configs keep both.
+    let o = d.run(&["gc", "pipeline.toml", "b.toml"]);
+    assert!(o.stdout().contains("removed 0 files"), "{}", o.all());
+}
+
+/// Bad configurations: each gives exit code 2, names the key, and writes nothing.
+#[test]
+fn bad_configs_are_refused_with_the_key_named_and_nothing_written() {
+    let table: &[(&str, &str, &str)] = &[
+        ("[road]", "[road]\ncolour = \"red\"", "unknown field `colour`"),
+        ("bands = 200\n", "", "missing field `bands`"),
+        ("spacing_m = 0.05", "spacing_m = 0.5", "`road.spacing_m` = 0.5: too coarse"),
+        ("n1_cycle_per_m = 0.01", "n1_cycle_per_m = 5.0", "`road.n1_cycle_per_m` = 5: must be below"),
+        ("n2_cycle_per_m = 3.0", "n2_cycle_per_m = nan", "`road.n2_cycle_per_m` = NaN: must be a finite number"),
+        ("speeds_kmh = [30, 60]", "speeds_kmh = [30, inf]", "`design.speeds_kmh[1]` = inf"),
+        ("speeds_kmh = [30, 60]", "speeds_kmh = [-30]", "`design.speeds_kmh[0]` = -30"),
+        ("[\"good\", \"poor\"]", "[\"excellent\"]", "unknown variant `excellent`"),
+        ("bands = 200", "bands = -5", "`road.bands` = -5"),
+        ("bands = 200", "bands = 0", "`road.bands` = 0"),
+        ("main_bridges = [1]", "main_bridges = [9]", "`design.main_bridges` = 9"),
+        ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = -1e-6, poor = 1e-6 }", "`road.phi_n0_m3.good` = -0.000001"),
+        ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = 1e-6 }", "`road.phi_n0_m3.poor` = (missing)"),
+        ("\"omega-table\"", "\"iso\"", "`road.convention` = \"iso\""),
+        ("load_cases = [1]", "load_cases = [3]", "`design.load_cases` = [3]"),
+        ("replicates = 2", "replicates = 0", "`design.replicates` = 0"),
+        ("span_m = 9.14", "span_m = 0.0", "`bridges[0].span_m` = 0"),
+        ("seed = 7", "seed = \"abc\"", "invalid type"),
+        ("periodogram_points = 256", "periodogram_points = 300", "`road.periodogram_points` = 300: must be a power of two"),
+        ("periodogram_points = 256", "periodogram_points = 4096", "must not exceed the"),
+    ];
+    for (from, to, want) in table {
+        assert!(SMALL.contains(from), "test table: {from:?} not in the config");
+        let d = Dir::new(&SMALL.replacen(from, to, 1));
+        for args in [&["run", "all"][..], &["status"], &["run", "profiles", "--dry-run"]] {
+            let o = d.run(args);
+            assert_eq!(o.code(), 2, "{to:?} {args:?}: {}", o.all());
+            assert!(o.stderr().contains(want), "{to:?}: expected {want:?} in\n{}", o.all());
+        }
+        let left: Vec<_> = std::fs::read_dir(d.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("pipeline.toml")], "{to:?}: nothing may be written");
+    }
+    let d = Dir::new(SMALL);
+    let o = d.run(&["run", "nosuchstage"]);
+    assert_eq!(o.code(), 2, "{}", o.all());
+    assert!(o.stderr().contains("unknown stage `nosuchstage`"), "{}", o.all());
+    let o = d.run(&["--config", "missing.toml", "run"]);
+    assert_eq!(o.code(), 2, "{}", o.all());
+    assert!(o.stderr().contains("missing.toml"), "{}", o.all());
+    assert_eq!(d.run(&["--jobs", "0", "run"]).code(), 2);
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            if e.path().is_dir() {
+                stack.push(e.path());
+            } else {
+                out.push(e.path());
+            }
+        }
+    }
+    out
+}
