@@ -7,6 +7,7 @@
 //! 2. [`stages`]: one file per node of the paper's DAG, the only place physics meets storage;
 //! 3. [`pipeline`] (generic DAG runner and cache), [`config`], [`cli`].
 
+pub mod bridge;
 pub mod cli;
 pub mod config;
 pub mod pipeline;

@@ -23,9 +23,33 @@ lead_m = 15.0
 run_out_m = 40.0
 sample_replicates = 1
 periodogram_points = 256
+[modes]
+cutoff_hz = 40.0
+min_modes = 6
+max_modes = 60
+support_penalty = 1e4
+drilling_factor = 1e-3
+tolerance = 1e-10
+[bridge_defaults]
+girders = 5
+girder_spacing_m = 2.13
+deck_width_m = 10.67
+deck_thickness_m = 0.20
+girder_e_pa = 30e9
+deck_e_pa = 25e9
+density_kg_m3 = 2400.0
+poisson = 0.2
+diaphragm_thickness_m = 0.25
+diaphragm_clearance_m = 0.15
+barrier_mass_kg_per_m = 480.0
+element_length_m = 1.5
+element_width_m = 1.1
 [[bridges]]
 id = 1
 span_m = 9.14
+girder_type = "II"
+intermediate_diaphragms = 0
+calibrate_f1_hz = 15.51
 "#;
 
 struct Dir {
@@ -195,7 +219,8 @@ fn diff_names_parameters_stages_and_rows() {
     assert!(out.contains("road.convention: \"omega-table\" -> \"iso8608\""), "{}", o.all());
     assert!(out.contains("road.phi_n0_m3.good: 4e-6 -> "), "{}", o.all());
     assert!(out.contains("profiles      differs: parameter road.convention"), "{}", o.all());
-    assert!(out.contains("modes         A not implemented yet"), "{}", o.all());
+    assert!(out.contains("modes         same key: computed once, shared"), "{}", o.all());
+    assert!(out.contains("coupled       A not implemented yet"), "{}", o.all());
     assert!(out.contains("profiles_stats.parquet: 2 of 2 rows differ"), "{}", o.all());
     assert!(out.contains("road_class=good profiles=4: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
     // The same config on both sides shares everything.
@@ -248,6 +273,17 @@ fn bad_configs_are_refused_with_the_key_named_and_nothing_written() {
         ("seed = 7", "seed = \"abc\"", "invalid type"),
         ("periodogram_points = 256", "periodogram_points = 300", "`road.periodogram_points` = 300: must be a power of two"),
         ("periodogram_points = 256", "periodogram_points = 4096", "must not exceed the"),
+        ("girder_type = \"II\"", "girder_type = \"VII\"", "`bridges[0].girder_type` = \"VII\": must be one of"),
+        ("girders = 5", "girders = 0", "`bridges[0].girders` = 0"),
+        ("deck_thickness_m = 0.20", "deck_thickness_m = -0.2", "`bridges[0].deck_thickness_m` = -0.2"),
+        ("span_m = 9.14", "span_m = 9.14\nspan_x = 1", "unknown field `span_x`"),
+        ("intermediate_diaphragms = 0", "intermediate_diaphragms = 5", "`bridges[0].intermediate_diaphragms` = 5: does not fit"),
+        ("element_length_m = 1.5", "element_length_m = 4.0", "`bridges[0].element_length_m` = 4: too coarse"),
+        ("deck_width_m = 10.67", "deck_width_m = 8.0", "`bridges[0].deck_width_m` = 8: must exceed"),
+        ("calibrate_f1_hz = 15.51", "calibrate_like = 3", "`bridges[0].calibrate_like` = 3"),
+        ("min_modes = 6", "min_modes = 0", "`modes.min_modes` = 0"),
+        ("max_modes = 60", "max_modes = 2", "`modes.max_modes` = 2"),
+        ("girder_e_pa = 30e9", "girder_e_pa = nan", "`bridges[0].girder_e_pa` = NaN"),
     ];
     for (from, to, want) in table {
         assert!(SMALL.contains(from), "test table: {from:?} not in the config");

@@ -37,6 +37,9 @@ pub fn run(reports: &[Report]) {
     warnings(reports);
     for r in reports {
         println!("{:<13} {}", r.stage, line(r));
+        for l in &r.summary {
+            println!("              {l}");
+        }
     }
     for r in reports {
         match &r.state {

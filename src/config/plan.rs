@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::raw::{RawBridge, RawConfig, RawRoad};
+use super::raw::{RawBridge, RawConfig, RawModes, RawRoad};
+use crate::bridge::section::{aashto, GirderSection};
+use crate::bridge::{BridgeSpec, Material};
 use super::ConfigError;
 use crate::road::{Convention, RoadClass};
 
@@ -14,7 +16,18 @@ pub struct Plan {
     pub seed: u64,
     pub design: Design,
     pub road: RoadPlan,
+    pub modes: ModesPlan,
     pub bridges: Vec<Bridge>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ModesPlan {
+    pub cutoff_hz: f64,
+    pub min_modes: usize,
+    pub max_modes: usize,
+    pub support_penalty: f64,
+    pub drilling_factor: f64,
+    pub tolerance: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -56,10 +69,60 @@ pub struct RoadPlan {
     pub periodogram_points: usize,
 }
 
+/// One bridge, every value resolved (defaults merged, section looked up), SI units.
 #[derive(Debug, Clone, Serialize)]
 pub struct Bridge {
     pub id: u32,
     pub span_m: f64,
+    pub girders: usize,
+    pub girder_spacing_m: f64,
+    pub deck_width_m: f64,
+    pub deck_thickness_m: f64,
+    pub girder_type: String,
+    pub girder_area_m2: f64,
+    pub girder_inertia_m4: f64,
+    pub girder_depth_m: f64,
+    pub girder_yb_m: f64,
+    pub girder_e_pa: f64,
+    pub deck_e_pa: f64,
+    pub density_kg_m3: f64,
+    pub poisson: f64,
+    pub intermediate_diaphragms: usize,
+    pub diaphragm_thickness_m: f64,
+    pub diaphragm_clearance_m: f64,
+    pub barrier_mass_kg_per_m: f64,
+    pub element_length_m: f64,
+    pub element_width_m: f64,
+    pub calibrate_f1_hz: Option<f64>,
+    pub calibrate_like: Option<u32>,
+}
+
+impl Bridge {
+    /// The physics room's description of this bridge.
+    pub fn spec(&self, modes: &ModesPlan) -> BridgeSpec {
+        let shape = aashto(&self.girder_type).expect("validated girder type");
+        let girder = GirderSection::from_shape(shape, self.girder_area_m2, self.girder_inertia_m4, self.girder_depth_m, self.girder_yb_m);
+        let mat = |e_pa| Material { e_pa, poisson: self.poisson, density_kg_m3: self.density_kg_m3 };
+        BridgeSpec {
+            span_m: self.span_m,
+            girders: self.girders,
+            girder_spacing_m: self.girder_spacing_m,
+            deck_width_m: self.deck_width_m,
+            deck_thickness_m: self.deck_thickness_m,
+            girder,
+            girder_material: mat(self.girder_e_pa),
+            deck_material: mat(self.deck_e_pa),
+            diaphragm_thickness_m: self.diaphragm_thickness_m,
+            diaphragm_depth_m: self.girder_depth_m - self.diaphragm_clearance_m,
+            intermediate_diaphragms: self.intermediate_diaphragms,
+            barrier_mass_kg_per_m: self.barrier_mass_kg_per_m,
+            element_length_m: self.element_length_m,
+            element_width_m: self.element_width_m,
+            support_penalty: modes.support_penalty,
+            drilling_factor: modes.drilling_factor,
+            supported: true,
+        }
+    }
 }
 
 impl Plan {
@@ -122,7 +185,8 @@ impl Checker {
         if raw.seed > i64::MAX as u64 {
             return Err(self.err("seed", raw.seed, "must be at most 9223372036854775807"));
         }
-        let bridges = self.bridges(&raw.bridges)?;
+        let bridges = self.bridges(&raw.bridge_defaults, &raw.bridges)?;
+        let modes = self.modes(&raw.modes)?;
         let d = &raw.design;
         let known = |id: &u32| bridges.iter().any(|b| b.id == *id);
         for (key, list) in [("design.main_bridges", &d.main_bridges), ("design.validation_bridges", &d.validation_bridges)] {
@@ -164,17 +228,105 @@ impl Checker {
             road_classes: d.road_classes.clone(),
             replicates: d.replicates,
         };
-        Ok(Plan { seed: raw.seed, design, road, bridges })
+        Ok(Plan { seed: raw.seed, design, road, modes, bridges })
     }
 
-    fn bridges(&self, raw: &[RawBridge]) -> Result<Vec<Bridge>, ConfigError> {
+    fn modes(&self, m: &RawModes) -> Result<ModesPlan, ConfigError> {
+        let cutoff_hz = self.num("modes.cutoff_hz", m.cutoff_hz, 0.0, 10_000.0, false)?;
+        if !(1..=2000).contains(&m.min_modes) {
+            return Err(self.err("modes.min_modes", m.min_modes, "must be an integer in [1, 2000]"));
+        }
+        if m.max_modes < m.min_modes || m.max_modes > 2000 {
+            return Err(self.err("modes.max_modes", m.max_modes, &format!("must be at least modes.min_modes = {} and at most 2000", m.min_modes)));
+        }
+        Ok(ModesPlan {
+            cutoff_hz,
+            min_modes: m.min_modes as usize,
+            max_modes: m.max_modes as usize,
+            support_penalty: self.num("modes.support_penalty", m.support_penalty, 1.0, 1e8, false)?,
+            drilling_factor: self.num("modes.drilling_factor", m.drilling_factor, 0.0, 1.0, true)?,
+            tolerance: self.num("modes.tolerance", m.tolerance, 0.0, 1e-3, true)?,
+        })
+    }
+
+    fn bridges(&self, d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, ConfigError> {
+        if d.id.is_some() {
+            return Err(self.err("bridge_defaults.id", d.id.unwrap_or_default(), "an id belongs in each [[bridges]] entry, not in the defaults"));
+        }
         let mut out: Vec<Bridge> = Vec::new();
         for (i, b) in raw.iter().enumerate() {
-            if out.iter().any(|o| o.id == b.id) {
-                return Err(self.err(&format!("bridges[{i}].id"), b.id, "bridge ids must be unique"));
+            let key = |k: &str| format!("bridges[{i}].{k}");
+            let need = |k: &str, v: Option<f64>, dv: Option<f64>| {
+                v.or(dv).ok_or_else(|| self.err(&key(k), "(missing)", &format!("give it in this [[bridges]] entry or in [bridge_defaults]")))
+            };
+            let id = b.id.ok_or_else(|| self.err(&key("id"), "(missing)", "every [[bridges]] entry needs an id"))?;
+            if out.iter().any(|o| o.id == id) {
+                return Err(self.err(&key("id"), id, "bridge ids must be unique"));
             }
-            let span_m = self.num(&format!("bridges[{i}].span_m"), b.span_m, 0.0, 500.0, true)?;
-            out.push(Bridge { id: b.id, span_m });
+            let pos = |k: &str, v: Option<f64>, dv: Option<f64>, hi: f64| -> Result<f64, ConfigError> { self.num(&key(k), need(k, v, dv)?, 0.0, hi, true) };
+            let span_m = pos("span_m", b.span_m, d.span_m, 500.0)?;
+            let girders = b.girders.or(d.girders).ok_or_else(|| self.err(&key("girders"), "(missing)", "give it here or in [bridge_defaults]"))?;
+            if !(1..=50).contains(&girders) {
+                return Err(self.err(&key("girders"), girders, "must be an integer in [1, 50]"));
+            }
+            let girder_spacing_m = pos("girder_spacing_m", b.girder_spacing_m, d.girder_spacing_m, 20.0)?;
+            let deck_width_m = pos("deck_width_m", b.deck_width_m, d.deck_width_m, 100.0)?;
+            let extent = (girders as f64 - 1.0) * girder_spacing_m;
+            if deck_width_m <= extent {
+                return Err(self.err(&key("deck_width_m"), deck_width_m, &format!("must exceed (girders - 1) x girder_spacing_m = {extent} m")));
+            }
+            let deck_thickness_m = pos("deck_thickness_m", b.deck_thickness_m, d.deck_thickness_m, 2.0)?;
+            let girder_type = b.girder_type.clone().or(d.girder_type.clone()).ok_or_else(|| self.err(&key("girder_type"), "(missing)", "give it here or in [bridge_defaults]"))?;
+            let shape = aashto(&girder_type).ok_or_else(|| self.err(&key("girder_type"), format!("{girder_type:?}"), "must be one of \"II\", \"III\", \"IV\", \"V\", \"VI\""))?;
+            let (a0, i0, d0, yb0) = GirderSection::shape_defaults(shape);
+            let girder_area_m2 = self.num(&key("girder_area_m2"), b.girder_area_m2.or(d.girder_area_m2).unwrap_or(a0), 0.0, 10.0, true)?;
+            let girder_inertia_m4 = self.num(&key("girder_inertia_m4"), b.girder_inertia_m4.or(d.girder_inertia_m4).unwrap_or(i0), 0.0, 10.0, true)?;
+            let girder_depth_m = self.num(&key("girder_depth_m"), b.girder_depth_m.or(d.girder_depth_m).unwrap_or(d0), 0.0, 10.0, true)?;
+            let girder_yb_m = self.num(&key("girder_yb_m"), b.girder_yb_m.or(d.girder_yb_m).unwrap_or(yb0), 0.0, girder_depth_m, true)?;
+            let girder_e_pa = pos("girder_e_pa", b.girder_e_pa, d.girder_e_pa, 1e12)?;
+            let deck_e_pa = pos("deck_e_pa", b.deck_e_pa, d.deck_e_pa, 1e12)?;
+            let density_kg_m3 = pos("density_kg_m3", b.density_kg_m3, d.density_kg_m3, 20_000.0)?;
+            let poisson = self.num(&key("poisson"), need("poisson", b.poisson, d.poisson)?, 0.0, 0.49, false)?;
+            let intermediate_diaphragms = b.intermediate_diaphragms.or(d.intermediate_diaphragms).ok_or_else(|| self.err(&key("intermediate_diaphragms"), "(missing)", "give it here or in [bridge_defaults]"))? as usize;
+            let diaphragm_thickness_m = pos("diaphragm_thickness_m", b.diaphragm_thickness_m, d.diaphragm_thickness_m, 5.0)?;
+            let diaphragm_clearance_m = self.num(&key("diaphragm_clearance_m"), need("diaphragm_clearance_m", b.diaphragm_clearance_m, d.diaphragm_clearance_m)?, 0.0, girder_depth_m, false)?;
+            if diaphragm_clearance_m >= girder_depth_m {
+                return Err(self.err(&key("diaphragm_clearance_m"), diaphragm_clearance_m, &format!("must be less than the girder depth {girder_depth_m} m")));
+            }
+            let barrier_mass_kg_per_m = self.num(&key("barrier_mass_kg_per_m"), need("barrier_mass_kg_per_m", b.barrier_mass_kg_per_m, d.barrier_mass_kg_per_m)?, 0.0, 1e5, false)?;
+            let element_length_m = pos("element_length_m", b.element_length_m, d.element_length_m, 100.0)?;
+            let element_width_m = pos("element_width_m", b.element_width_m, d.element_width_m, 100.0)?;
+            if element_length_m > span_m / 4.0 {
+                return Err(self.err(&key("element_length_m"), element_length_m, &format!("too coarse: at most span / 4 = {} m", span_m / 4.0)));
+            }
+            let bays = intermediate_diaphragms as f64 + 1.0;
+            if intermediate_diaphragms > 0 && span_m / bays < 2.0 * element_length_m {
+                return Err(self.err(&key("intermediate_diaphragms"), intermediate_diaphragms, &format!("does not fit: bays of span / {bays} = {:.2} m are shorter than two elements of {element_length_m} m", span_m / bays)));
+            }
+            let calibrate_f1_hz = match b.calibrate_f1_hz.or(d.calibrate_f1_hz) {
+                Some(f) => Some(self.num(&key("calibrate_f1_hz"), f, 0.0, 1000.0, true)?),
+                None => None,
+            };
+            let calibrate_like = b.calibrate_like.or(d.calibrate_like);
+            if calibrate_like.is_some() && calibrate_f1_hz.is_some() {
+                return Err(self.err(&key("calibrate_like"), calibrate_like.unwrap_or_default(), "give calibrate_f1_hz or calibrate_like, not both"));
+            }
+            out.push(Bridge {
+                id, span_m, girders: girders as usize, girder_spacing_m, deck_width_m, deck_thickness_m, girder_type,
+                girder_area_m2, girder_inertia_m4, girder_depth_m, girder_yb_m, girder_e_pa, deck_e_pa, density_kg_m3,
+                poisson, intermediate_diaphragms, diaphragm_thickness_m, diaphragm_clearance_m, barrier_mass_kg_per_m,
+                element_length_m, element_width_m, calibrate_f1_hz, calibrate_like,
+            });
+        }
+        for (i, b) in out.iter().enumerate() {
+            if let Some(r) = b.calibrate_like {
+                if !out.iter().any(|o| o.id == r && o.calibrate_f1_hz.is_some()) {
+                    return Err(self.err(&format!("bridges[{i}].calibrate_like"), r, "must be the id of a bridge that has calibrate_f1_hz"));
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(self.err("bridges", "[]", "at least one [[bridges]] entry is needed"));
         }
         Ok(out)
     }

@@ -14,6 +14,10 @@ pub struct RawConfig {
     pub seed: u64,
     pub design: RawDesign,
     pub road: RawRoad,
+    pub modes: RawModes,
+    /// Values every `[[bridges]]` entry takes unless it gives its own.
+    #[serde(default)]
+    pub bridge_defaults: RawBridge,
     pub bridges: Vec<RawBridge>,
 }
 
@@ -54,9 +58,47 @@ pub struct RawRoad {
     pub periodogram_points: u32,
 }
 
-#[derive(Debug, Deserialize)]
+/// One bridge (or, without `id`, the defaults). Every field may come from `bridge_defaults`.
+#[derive(Debug, Default, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBridge {
-    pub id: u32,
-    pub span_m: f64,
+    pub id: Option<u32>,
+    pub span_m: Option<f64>,
+    pub girders: Option<u32>,
+    pub girder_spacing_m: Option<f64>,
+    pub deck_width_m: Option<f64>,
+    pub deck_thickness_m: Option<f64>,
+    /// AASHTO type: "II", "III", "IV", "V" or "VI".
+    pub girder_type: Option<String>,
+    /// Overrides of the type's own values (the paper's Table 1 gives A and I).
+    pub girder_area_m2: Option<f64>,
+    pub girder_inertia_m4: Option<f64>,
+    pub girder_depth_m: Option<f64>,
+    pub girder_yb_m: Option<f64>,
+    pub girder_e_pa: Option<f64>,
+    pub deck_e_pa: Option<f64>,
+    pub density_kg_m3: Option<f64>,
+    pub poisson: Option<f64>,
+    pub intermediate_diaphragms: Option<u32>,
+    pub diaphragm_thickness_m: Option<f64>,
+    /// Diaphragm depth = girder depth less this.
+    pub diaphragm_clearance_m: Option<f64>,
+    pub barrier_mass_kg_per_m: Option<f64>,
+    pub element_length_m: Option<f64>,
+    pub element_width_m: Option<f64>,
+    /// Scale the stiffness so the first vertical-bending mode has this frequency.
+    pub calibrate_f1_hz: Option<f64>,
+    /// Use the stiffness scale found for this (calibrated) bridge id instead.
+    pub calibrate_like: Option<u32>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawModes {
+    pub cutoff_hz: f64,
+    pub min_modes: u32,
+    pub max_modes: u32,
+    pub support_penalty: f64,
+    pub drilling_factor: f64,
+    pub tolerance: f64,
 }

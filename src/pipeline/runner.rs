@@ -113,6 +113,8 @@ pub struct Report {
     /// Damaged cache entries found on the way (they were not used).
     pub warnings: Vec<String>,
     pub wall_s: Option<f64>,
+    /// The stage's own summary, when it computed.
+    pub summary: Vec<String>,
 }
 
 /// Settings of one walk.
@@ -149,6 +151,7 @@ impl<P: Sync> Walk<'_, P> {
             outputs: Vec::new(),
             warnings: Vec::new(),
             wall_s: None,
+            summary: Vec::new(),
         };
         if !stage.implemented() {
             report.state = State::NotImplemented;
@@ -224,6 +227,7 @@ impl<P: Sync> Walk<'_, P> {
         match stage.run(&ctx).and_then(|outs| self.commit(&pre, &key, outs, &ctx, t0)) {
             Ok(outputs) => {
                 let wall_s = t0.elapsed().as_secs_f64();
+                report.summary = stage.summary(&outputs);
                 report.outputs = outputs;
                 report.wall_s = Some(wall_s);
                 report.state = State::Computed {

@@ -71,6 +71,10 @@ pub trait Stage<P>: Sync {
         true
     }
     fn run(&self, ctx: &Ctx<P>) -> Result<Vec<Output>, StageError>;
+    /// Lines for a person, printed after the stage computes (e.g. a comparison with the paper).
+    fn summary(&self, _outputs: &[super::runner::Artifact]) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// One independent unit of work inside a stage, cached under its own key.

@@ -8,6 +8,7 @@
 
 pub mod cases;
 mod declared;
+pub mod modes;
 pub mod profiles;
 
 use crate::config::Plan;
@@ -17,7 +18,7 @@ use declared::Declared;
 /// The study's pipeline, in dependency order.
 pub fn pipeline() -> Pipeline<Plan> {
     Pipeline::new(vec![
-        Box::new(Declared { id: "modes", deps: &[] }),
+        Box::new(modes::Modes),
         Box::new(profiles::Profiles),
         Box::new(Declared { id: "coupled", deps: &["modes", "profiles"] }),
         Box::new(Declared { id: "impact", deps: &["coupled"] }),
