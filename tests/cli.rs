@@ -139,7 +139,8 @@ fn a_changed_parameter_is_named_by_status_and_explain() {
     d.write("pipeline.toml", &SMALL.replace("bands = 200", "bands = 100"));
     let o = d.run(&["status"]);
     assert!(o.stdout().contains("profiles      stale: parameter road.bands: 200 -> 100"), "{}", o.all());
-    assert!(o.stdout().contains("modes         not implemented yet"), "{}", o.all());
+    assert!(o.stdout().contains("modes         missing (never run)"), "{}", o.all());
+    assert!(o.stdout().contains("coupled       not implemented yet"), "{}", o.all());
     let o = d.run(&["explain", "profiles"]);
     assert!(o.stdout().contains("- parameter road.bands: 200 -> 100"), "{}", o.all());
     let o = d.run(&["why", "profiles"]);
