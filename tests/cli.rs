@@ -321,3 +321,18 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
     }
     out
 }
+
+#[test]
+fn export_mesh_writes_a_calculix_deck_and_refuses_unknown_bridges() {
+    let d = Dir::new(SMALL);
+    let o = d.run(&["export-mesh", "--bridge", "1", "b1.inp"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    let text = String::from_utf8(d.read("b1.inp")).unwrap();
+    for k in ["*NODE", "*ELEMENT, TYPE=S4", "*ELEMENT, TYPE=B31, ELSET=GIRDERS", "*BOUNDARY", "*FREQUENCY"] {
+        assert!(text.contains(k), "missing {k}");
+    }
+    let o = d.run(&["export-mesh", "--bridge", "9", "b9.inp"]);
+    assert_eq!(o.code(), 2, "{}", o.all());
+    assert!(o.stderr().contains("--bridge 9: no such bridge"), "{}", o.all());
+    assert!(!d.path().join("b9.inp").exists());
+}

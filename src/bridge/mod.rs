@@ -6,6 +6,7 @@
 //! [`eigen`] (shift-invert Lanczos); [`modal`] (modes, their kinds, static influence fields).
 
 pub mod beam;
+pub mod calculix;
 pub mod eigen;
 pub mod field;
 pub mod membrane;

@@ -230,3 +230,24 @@ fn one_girder_static_deflection_is_pl3_over_48ei_and_reactions_balance() {
     assert!((r[2] - 1.0).abs() < 1e-6, "vertical reactions {r:?}");
     assert!(r[0].abs() < 1e-6 && r[1].abs() < 1e-6, "{r:?}");
 }
+
+#[test]
+fn bridge_f1_converges_as_the_mesh_is_refined() {
+    let r = Request { cutoff_hz: 0.0, min_modes: 3, max_modes: 20, shift: 0.0, tol: 1e-10 };
+    let f1: Vec<f64> = [1.5, 0.75, 0.375]
+        .iter()
+        .map(|&h| {
+            let mut spec = bridge_1(h);
+            spec.element_width_m = h * 0.8;
+            let model = spec.build().unwrap();
+            let ms = modes(&model, &r, &mut stream(1, "t", "conv")).unwrap();
+            ms.iter().find(|m| m.kind == ModeKind::VerticalBending && m.half_waves == 1).unwrap().freq_hz
+        })
+        .collect();
+    let (d1, d2) = ((f1[0] - f1[1]).abs(), (f1[1] - f1[2]).abs());
+    eprintln!("bridge 1 f1 at h = 1.5, 0.75, 0.375 m: {f1:?}; successive changes {d1:.2e}, {d2:.2e}");
+    assert!(d2 < d1 / 2.5, "changes must shrink at about second order: {d1} then {d2}");
+    // Observed order ~1.5 (eccentric beams: linear axial against cubic bending fields); the
+    // default 0.75 m mesh is within ~0.5 % of the Richardson-extrapolated f1.
+    assert!(d2 / f1[2] < 5e-3);
+}

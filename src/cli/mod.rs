@@ -3,6 +3,7 @@
 //! 0 success, 1 a stage failed or is not implemented (or `--dry-run` found work), 2 bad
 //! arguments or configuration.
 
+mod bench;
 mod diff;
 mod gc;
 mod show;
@@ -60,6 +61,26 @@ pub enum Command {
         /// Differing rows printed per table at most.
         #[arg(long, default_value_t = 20)]
         max_rows: usize,
+    },
+    /// Time the expensive stages (no cache): `modes`.
+    Bench {
+        /// What to time.
+        #[arg(value_parser = ["modes"])]
+        what: String,
+        /// Repeats per measurement (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+    },
+    /// Write a bridge's finite-element model for another FE code (CalculiX), with a frequency step.
+    ExportMesh {
+        #[arg(long)]
+        bridge: u32,
+        #[arg(long, value_parser = ["calculix"], default_value = "calculix")]
+        format: String,
+        /// Eigenvalues the frequency step asks for.
+        #[arg(long, default_value_t = 20)]
+        modes: usize,
+        out: PathBuf,
     },
     /// Remove cache entries that the given configurations (default: --config) do not reach.
     Gc {
@@ -142,6 +163,30 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
             Ok(0)
         }
         Command::Diff { a, b, max_rows } => diff::diff(&pipeline, &store, a, b, *max_rows, progress),
+        Command::Bench { what, repeat } => {
+            let plan = load_plan(&cli.config)?;
+            match what.as_str() {
+                "modes" => bench::modes_bench(&plan, (*repeat).max(1))?,
+                other => unreachable!("clap admits only the listed benches, not {other}"),
+            }
+            Ok(0)
+        }
+        Command::ExportMesh { bridge, format, modes, out } => {
+            let plan = load_plan(&cli.config)?;
+            let Some(b) = plan.bridge(*bridge) else {
+                let ids: Vec<String> = plan.bridges.iter().map(|b| b.id.to_string()).collect();
+                return Err(usage(format!("--bridge {bridge}: no such bridge in {}; ids are {}", cli.config.display(), ids.join(", "))));
+            };
+            let spec = b.spec(&plan.modes);
+            spec.check().map_err(|e| usage(format!("bridge {bridge}: {e}")))?;
+            let deck = match format.as_str() {
+                "calculix" => crate::bridge::calculix::input_deck(&spec, &spec.mesh(), &format!("repro bridge {bridge}"), *modes),
+                other => unreachable!("clap admits only calculix, not {other}"),
+            };
+            std::fs::write(out, deck)?;
+            println!("wrote {} (bridge {bridge}, {} deck nodes; uncalibrated materials: compare with uncalibrated_freq_hz)", out.display(), spec.mesh().nodes());
+            Ok(0)
+        }
         Command::Gc { configs, dry_run } => {
             let configs = if configs.is_empty() { vec![cli.config.clone()] } else { configs.clone() };
             gc::gc(&pipeline, &store, &configs, *dry_run)

@@ -41,19 +41,20 @@ pub fn needed(plan: &Plan) -> Vec<&Bridge> {
     ids.iter().filter_map(|id| plan.bridge(*id)).collect()
 }
 
-struct Solved {
-    id: u32,
-    mesh: Mesh,
-    modes: Vec<Mode>,
-    influence: Vec<Vec<f64>>,
+/// One bridge's modal solution.
+pub struct Solved {
+    pub id: u32,
+    pub mesh: Mesh,
+    pub modes: Vec<Mode>,
+    pub influence: Vec<Vec<f64>>,
     /// Index of the first vertical-bending mode with one half-wave.
-    f1_index: usize,
-    dofs: usize,
+    pub f1_index: usize,
+    pub dofs: usize,
 }
 
 /// Solves bridge `b`; `scale` is the stiffness scale its frequencies will be multiplied by
 /// (sqrt), so that the cut-off applies to the frequencies the coupled runs use.
-fn solve(plan: &Plan, b: &Bridge, scale: Option<f64>) -> Result<Solved, StageError> {
+pub fn solve(plan: &Plan, b: &Bridge, scale: Option<f64>) -> Result<Solved, StageError> {
     let fail = |e: &dyn std::fmt::Display| StageError::failed(format!("bridge {}: {e}", b.id));
     let model = b.spec(&plan.modes).build().map_err(|e| fail(&e))?;
     let m = &plan.modes;
@@ -83,6 +84,30 @@ fn scales(plan: &Plan, bridges: &[&Bridge], solved: &[Solved]) -> Vec<f64> {
         .collect()
 }
 
+/// Solves, calibrates and truncates every bridge the design needs: the bridges, their
+/// solutions and stiffness scales. The stage and `repro bench modes` both call this.
+pub fn compute(plan: &Plan) -> Result<(Vec<&Bridge>, Vec<Solved>, Vec<f64>), StageError> {
+    let bridges = needed(plan);
+    let mut solved: Vec<Solved> = bridges.par_iter().map(|b| solve(plan, b, None)).collect::<Result<_, _>>()?;
+    let scale = scales(plan, &bridges, &solved);
+    // A softened bridge (scale < 1) has more modes below the cut-off: solve it again for them.
+    // Mode shapes and f1 do not depend on the cut-off, so the scales stay as they are.
+    let again: Vec<(usize, Result<Solved, StageError>)> = (0..bridges.len())
+        .into_par_iter()
+        .filter(|&i| scale[i] < 1.0)
+        .map(|i| (i, solve(plan, bridges[i], Some(scale[i]))))
+        .collect();
+    for (i, s) in again {
+        solved[i] = s?;
+    }
+    // Keep the modes at or below the cut-off after scaling (and at least min_modes).
+    for (s, k) in solved.iter_mut().zip(&scale) {
+        let keep = s.modes.iter().filter(|m| m.freq_hz * k.sqrt() <= plan.modes.cutoff_hz).count().max(plan.modes.min_modes.min(s.modes.len()));
+        s.modes.truncate(keep);
+    }
+    Ok((bridges, solved, scale))
+}
+
 impl Stage<Plan> for Modes {
     fn id(&self) -> &'static str {
         ID
@@ -98,25 +123,7 @@ impl Stage<Plan> for Modes {
     }
 
     fn run(&self, ctx: &Ctx<Plan>) -> Result<Vec<Output>, StageError> {
-        let plan = ctx.plan;
-        let bridges = needed(plan);
-        let mut solved: Vec<Solved> = bridges.par_iter().map(|b| solve(plan, b, None)).collect::<Result<_, _>>()?;
-        let scale = scales(plan, &bridges, &solved);
-        // A softened bridge (scale < 1) has more modes below the cut-off: solve it again for them.
-        // Mode shapes and f1 do not depend on the cut-off, so the scales stay as they are.
-        let again: Vec<(usize, Result<Solved, StageError>)> = (0..bridges.len())
-            .into_par_iter()
-            .filter(|&i| scale[i] < 1.0)
-            .map(|i| (i, solve(plan, bridges[i], Some(scale[i]))))
-            .collect();
-        for (i, s) in again {
-            solved[i] = s?;
-        }
-        // Keep the modes at or below the cut-off after scaling (and at least min_modes).
-        for (s, k) in solved.iter_mut().zip(&scale) {
-            let keep = s.modes.iter().filter(|m| m.freq_hz * k.sqrt() <= plan.modes.cutoff_hz).count().max(plan.modes.min_modes.min(s.modes.len()));
-            s.modes.truncate(keep);
-        }
+        let (bridges, solved, scale) = compute(ctx.plan)?;
         let mut outs = vec![
             Output::table("modes", &modes_table(&solved, &scale), Some("modes.parquet"))?,
             Output::table("f1", &f1_table(&bridges, &solved, &scale), Some("modes_f1.parquet"))?,

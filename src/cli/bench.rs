@@ -1,0 +1,64 @@
+//! `repro bench`: timings of the expensive stages, computed from the configuration without
+//! the cache. Medians over repeats; the machines are shared, so read ratios, not absolutes.
+
+use std::time::Instant;
+
+use crate::config::Plan;
+use crate::stages::modes;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
+    let t0 = Instant::now();
+    let out = f();
+    (t0.elapsed().as_secs_f64(), out)
+}
+
+pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
+    let mut times = Vec::new();
+    let mut dofs = 0;
+    for _ in 0..repeat {
+        let (t, r) = timed(|| modes::compute(plan));
+        let (_, solved, _) = r.map_err(|e| anyhow::anyhow!("{e}"))?;
+        dofs = solved.iter().map(|s| s.dofs).sum();
+        times.push(t);
+    }
+    println!(
+        "modes stage: {} bridges, {dofs} DOFs in all, {} threads: median {:.3} s over {repeat} runs (min {:.3}, max {:.3})",
+        modes::needed(plan).len(),
+        rayon::current_num_threads(),
+        median(times.clone()),
+        times.iter().cloned().fold(f64::INFINITY, f64::min),
+        times.iter().cloned().fold(0.0, f64::max),
+    );
+    // Mesh refinement of the largest bridge, one thread's work: how time grows with DOFs.
+    let Some(big) = modes::needed(plan).into_iter().max_by(|a, b| a.span_m.total_cmp(&b.span_m)).cloned() else { return Ok(()) };
+    println!("mesh refinement, bridge {} (one bridge, one thread):", big.id);
+    println!("  {:>6} {:>10} {:>8} {:>10} {:>9} {:>6}", "factor", "element_m", "dofs", "median_s", "f1_hz", "modes");
+    let mut pts = Vec::new();
+    for factor in [2.0, 1.414, 1.0, 0.707, 0.5] {
+        let mut b = big.clone();
+        b.element_length_m *= factor;
+        b.element_width_m *= factor;
+        let mut ts = Vec::new();
+        let mut out = None;
+        for _ in 0..repeat.max(1) {
+            let (t, r) = timed(|| modes::solve(plan, &b, None));
+            ts.push(t);
+            out = Some(r.map_err(|e| anyhow::anyhow!("{e}"))?);
+        }
+        let s = out.expect("at least one run");
+        let t = median(ts);
+        println!("  {factor:>6.3} {:>10.3} {:>8} {t:>10.3} {:>9.4} {:>6}", b.element_length_m, s.dofs, s.modes[s.f1_index].freq_hz, s.modes.len());
+        pts.push(((s.dofs as f64).ln(), t.ln()));
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let slope = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    println!("  time grows as DOFs^{slope:.2} over this range");
+    Ok(())
+}
