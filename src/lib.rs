@@ -10,7 +10,9 @@
 pub mod bridge;
 pub mod cli;
 pub mod config;
+pub mod coupled;
 pub mod pipeline;
 pub mod rng;
 pub mod road;
 pub mod stages;
+pub mod vehicle;

@@ -1,0 +1,186 @@
+//! One crossing: the driver that owns time, stopping and recording (argmin's `Executor`).
+//!
+//! The vehicles start in static equilibrium on the (rough, rigid) approach with the front
+//! contact `approach_m` before the bridge, cross at constant speed, and the run ends
+//! `free_vibration_s` after the last contact leaves the bridge. Recorded: the largest
+//! downward mid-span deflection of every girder (R_d of Eq. 8), the smallest tyre force, and
+//! optionally the whole history. R_s of Eq. (8) is the largest static mid-span deflection of
+//! every girder as the static contact forces move across, from the static influence fields
+//! (full stiffness), and also from the modes (to show the modal truncation).
+
+use thiserror::Error;
+
+use super::bridge::ModalBridge;
+use super::integrate::{Integrator, Rk4, System};
+use super::system::Coupled;
+use crate::road::Profile;
+use crate::vehicle::VehicleModel;
+
+#[derive(Debug, Error, PartialEq)]
+pub enum CoupledError {
+    #[error("time step {dt_s} s is too coarse for the highest frequency in the system, {f_max_hz:.1} Hz ({what}): it must be at most {limit_s:.3e} s (8 steps per period)")]
+    TimeStep { dt_s: f64, f_max_hz: f64, what: String, limit_s: f64 },
+    #[error("the solution blew up (non-finite state) at t = {t_s:.4} s")]
+    Diverged { t_s: f64 },
+    #[error("{0}")]
+    Setup(String),
+}
+
+pub struct Crossing<'a> {
+    pub bridge: &'a ModalBridge,
+    /// Vehicles, each with the lateral position of its centre line; all move together.
+    pub vehicles: Vec<(&'a VehicleModel, f64)>,
+    pub profile: Option<&'a Profile>,
+    pub speed_m_s: f64,
+    pub approach_m: f64,
+    pub free_vibration_s: f64,
+    pub dt_s: f64,
+    pub record_history: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct History {
+    pub t_s: Vec<f64>,
+    pub x_front_m: Vec<f64>,
+    /// [girder][step], downward positive.
+    pub deflection_m: Vec<Vec<f64>>,
+    /// [girder][step]: the static deflection with the vehicles at that position.
+    pub static_m: Vec<Vec<f64>>,
+    /// [contact][step].
+    pub tyre_force_n: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct CrossingResult {
+    pub rd_m: Vec<f64>,
+    pub rs_m: Vec<f64>,
+    pub rs_modal_m: Vec<f64>,
+    pub min_tyre_force_n: f64,
+    pub liftoff: bool,
+    pub steps: usize,
+    pub history: Option<History>,
+}
+
+/// Static contact forces (flat road) and their positions behind the front contact.
+fn static_loads(vehicles: &[(&VehicleModel, f64)]) -> Vec<(f64, f64, f64)> {
+    let mut out = Vec::new();
+    for (v, y) in vehicles {
+        let (_, p) = v.equilibrium(&vec![0.0; v.contacts.len()]);
+        for (c, pc) in v.contacts.iter().zip(p) {
+            out.push((c.x_m, y + c.y_m, pc));
+        }
+    }
+    out
+}
+
+/// Static mid-span deflection of every girder (downward) with the front contact at x_front:
+/// (from the influence fields, from the modes).
+fn static_at(b: &ModalBridge, loads: &[(f64, f64, f64)], x_front: f64, f: &mut [f64], df: &mut [f64], modal: &mut [f64]) -> (Vec<f64>, Vec<f64>) {
+    let g = b.girder_phi.len();
+    let mut full = vec![0.0; g];
+    modal.iter_mut().for_each(|v| *v = 0.0);
+    for &(xc, yc, p) in loads {
+        let Some(l) = b.line_at(yc) else { continue };
+        let x = x_front + xc;
+        let mut fi = vec![0.0; b.influence[l].fields()];
+        let mut dfi = fi.clone();
+        if b.influence[l].eval(x, &mut fi, &mut dfi) {
+            for k in 0..g {
+                full[k] += p * fi[k];
+            }
+        }
+        if b.lines[l].1.eval(x, f, df) {
+            for i in 0..b.modes() {
+                modal[i] += p * f[i] / (b.omega[i] * b.omega[i]);
+            }
+        }
+    }
+    let md = (0..g).map(|k| (0..b.modes()).map(|i| b.girder_phi[k][i] * modal[i]).sum()).collect();
+    (full, md)
+}
+
+/// Runs one crossing.
+pub fn crossing(c: &Crossing) -> Result<CrossingResult, CoupledError> {
+    let b = c.bridge;
+    let m = b.modes();
+    // The time step against the highest frequency of the bridge and of the vehicles.
+    let (mut f_max, mut what) = (b.omega.iter().fold(0.0f64, |a, w| a.max(*w)) / (2.0 * std::f64::consts::PI), format!("bridge mode {m}"));
+    for (v, _) in &c.vehicles {
+        if let Some(f) = v.natural_frequencies_hz().last() {
+            if *f > f_max {
+                (f_max, what) = (*f, "vehicle".to_string());
+            }
+        }
+    }
+    let limit = 1.0 / (8.0 * f_max);
+    if c.dt_s > limit || !(c.dt_s > 0.0) {
+        return Err(CoupledError::TimeStep { dt_s: c.dt_s, f_max_hz: f_max, what, limit_s: limit });
+    }
+    let length = c.vehicles.iter().map(|(v, _)| v.length_m()).fold(0.0, f64::max);
+    let x0 = -c.approach_m;
+    let sys = Coupled::new(b, &c.vehicles, c.profile, c.speed_m_s, x0).map_err(CoupledError::Setup)?;
+    let mut y = vec![0.0; sys.dim()];
+    // Static equilibrium on the approach.
+    for (vi, (v, _)) in c.vehicles.iter().enumerate() {
+        let u: Vec<f64> = v.contacts.iter().map(|ct| super::system::road_at(c.profile, x0 + ct.x_m).0).collect();
+        let (q, _) = v.equilibrium(&u);
+        let off = sys.vehicles[vi].offset;
+        y[off..off + v.dofs()].copy_from_slice(q.as_slice());
+    }
+    let t_end = (c.approach_m + b.span_m + length) / c.speed_m_s + c.free_vibration_s;
+    let steps = (t_end / c.dt_s).ceil() as usize;
+    let g = b.girder_phi.len();
+    let loads = static_loads(&c.vehicles);
+    let mut s = sys.scratch();
+    let mut rk = Rk4::new(sys.dim());
+    let mut rd = vec![f64::NEG_INFINITY; g];
+    let mut min_p = f64::INFINITY;
+    let mut hist = c.record_history.then(|| History { deflection_m: vec![Vec::new(); g], static_m: vec![Vec::new(); g], tyre_force_n: vec![Vec::new(); sys.contacts()], ..Default::default() });
+    let (mut f, mut df, mut modal) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    let deflection = |y: &[f64], k: usize| -(0..m).map(|i| b.girder_phi[k][i] * y[i]).sum::<f64>();
+    let mut now = vec![0.0; g];
+    for n in 0..=steps {
+        let t = n as f64 * c.dt_s;
+        for (k, r) in rd.iter_mut().enumerate() {
+            now[k] = deflection(&y, k);
+            *r = r.max(now[k]);
+        }
+        if n == steps {
+            break;
+        }
+        // The step evaluates the contact forces at its start (t, y_n) into s.p_start.
+        rk.step(&sys, t, c.dt_s, &mut y, &mut s);
+        min_p = s.p_start.iter().fold(min_p, |a, p| a.min(*p));
+        if let Some(h) = hist.as_mut() {
+            let x_front = x0 + c.speed_m_s * t;
+            h.t_s.push(t);
+            h.x_front_m.push(x_front);
+            let (st, _) = static_at(b, &loads, x_front, &mut f, &mut df, &mut modal);
+            for k in 0..g {
+                h.deflection_m[k].push(now[k]);
+                h.static_m[k].push(st[k]);
+            }
+            for (i, p) in s.p_start.iter().enumerate() {
+                h.tyre_force_n[i].push(*p);
+            }
+        }
+        if n % 64 == 0 && !y.iter().all(|v| v.is_finite()) {
+            return Err(CoupledError::Diverged { t_s: t });
+        }
+    }
+    if !y.iter().all(|v| v.is_finite()) {
+        return Err(CoupledError::Diverged { t_s: t_end });
+    }
+    // Static response: scan the vehicles across the bridge.
+    let positions = 2000;
+    let (mut rs, mut rsm) = (vec![0.0f64; g], vec![0.0f64; g]);
+    for j in 0..=positions {
+        let xf = (b.span_m + length) * j as f64 / positions as f64;
+        let (full, md) = static_at(b, &loads, xf, &mut f, &mut df, &mut modal);
+        for k in 0..g {
+            rs[k] = rs[k].max(full[k]);
+            rsm[k] = rsm[k].max(md[k]);
+        }
+    }
+    Ok(CrossingResult { rd_m: rd, rs_m: rs, rs_modal_m: rsm, min_tyre_force_n: min_p, liftoff: min_p < 0.0, steps, history: hist })
+}
