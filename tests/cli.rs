@@ -30,6 +30,68 @@ max_modes = 60
 support_penalty = 1e4
 drilling_factor = 1e-3
 tolerance = 1e-10
+[coupled]
+dt_s = 0.002
+damping_ratio = 0.02                    # [choice] eta of every mode
+free_vibration_periods = 1.0            # [choice] run on for one period of the first mode after the last axle leaves
+static_correction = true                # [choice] add the truncated modes' static response (mode acceleration)
+lane_centres_m = [1.83, -1.83]          # [inferred] two 3.66 m lanes centred on the deck; lane 1 (girder 4/5 side) is Load Case I
+
+# The HS20-44 truck [paper] Table 2, 3D, 11 DOF; geometry [inferred] PARAMETERS.md: tractor CG at
+# x = 0, front axle at +L1, drive axle at -L2, fifth wheel at -L5, trailer CG at -(L5 + L6), rear
+# axle L4 behind the trailer CG; springs, dampers and tyres per side at +-B.
+[vehicle]
+name = "HS20-44"
+gravity_m_s2 = 9.81
+
+[[vehicle.bodies]]
+name = "tractor"
+mass_kg = 2612.0
+pitch_inertia_kg_m2 = 2022.0
+roll_inertia_kg_m2 = 8544.0
+x_m = 0.0
+
+[[vehicle.bodies]]
+name = "trailer"
+mass_kg = 26113.0
+pitch_inertia_kg_m2 = 33153.0           # [paper] as labelled (smaller than roll: odd; see configs/)
+roll_inertia_kg_m2 = 181216.0
+x_m = -4.553                            # -(L5 + L6) = -(2.215 + 2.338)
+pivot = { body = "tractor", x_m = -2.215 }   # fifth wheel, L5 behind the tractor CG
+
+[[vehicle.axles]]
+name = "front"
+body = "tractor"
+x_m = 1.698                             # L1
+mass_kg = 490.0
+half_track_m = 1.1                      # B [inferred] half the wheel track
+suspension_stiffness_n_per_m = 242604.0
+suspension_damping_ns_per_m = 2190.0
+tyre_stiffness_n_per_m = 875082.0
+tyre_damping_ns_per_m = 2000.0
+# roll_inertia_kg_m2 defaults to mass B^2 / 3 [choice]
+
+[[vehicle.axles]]
+name = "drive"
+body = "tractor"
+x_m = -2.569                            # -L2
+mass_kg = 808.0
+half_track_m = 1.1
+suspension_stiffness_n_per_m = 1903172.0
+suspension_damping_ns_per_m = 7882.0
+tyre_stiffness_n_per_m = 3503307.0
+tyre_damping_ns_per_m = 2000.0
+
+[[vehicle.axles]]
+name = "rear"
+body = "trailer"
+x_m = -6.836                            # -(L5 + L6 + L4) = -(2.215 + 2.338 + 2.283)
+mass_kg = 653.0
+half_track_m = 1.1
+suspension_stiffness_n_per_m = 1969034.0
+suspension_damping_ns_per_m = 7182.0
+tyre_stiffness_n_per_m = 3507429.0
+tyre_damping_ns_per_m = 2000.0
 [bridge_defaults]
 girders = 5
 girder_spacing_m = 2.13
@@ -108,7 +170,8 @@ fn run_all_stops_at_unimplemented_stages_and_a_second_run_is_fresh() {
     let o = d.run(&["run", "all"]);
     assert_eq!(o.code(), 1, "{}", o.all());
     assert!(o.stdout().contains("profiles      computed"), "{}", o.all());
-    assert!(o.stderr().contains("stage coupled: not implemented yet"), "{}", o.all());
+    assert!(o.stderr().contains("stage impact: not implemented yet"), "{}", o.all());
+    assert!(o.stdout().contains("coupled       computed"), "{}", o.all());
     let o = d.run(&["run", "all"]);
     assert!(o.stdout().contains("profiles      fresh"), "{}", o.all());
     let o = d.run(&["run", "profiles"]);
@@ -140,7 +203,7 @@ fn a_changed_parameter_is_named_by_status_and_explain() {
     let o = d.run(&["status"]);
     assert!(o.stdout().contains("profiles      stale: parameter road.bands: 200 -> 100"), "{}", o.all());
     assert!(o.stdout().contains("modes         missing (never run)"), "{}", o.all());
-    assert!(o.stdout().contains("coupled       not implemented yet"), "{}", o.all());
+    assert!(o.stdout().contains("impact        not implemented yet"), "{}", o.all());
     let o = d.run(&["explain", "profiles"]);
     assert!(o.stdout().contains("- parameter road.bands: 200 -> 100"), "{}", o.all());
     let o = d.run(&["why", "profiles"]);
@@ -221,7 +284,7 @@ fn diff_names_parameters_stages_and_rows() {
     assert!(out.contains("road.phi_n0_m3.good: 4e-6 -> "), "{}", o.all());
     assert!(out.contains("profiles      differs: parameter road.convention"), "{}", o.all());
     assert!(out.contains("modes         same key: computed once, shared"), "{}", o.all());
-    assert!(out.contains("coupled       A not implemented yet"), "{}", o.all());
+    assert!(out.contains("impact        A not implemented yet"), "{}", o.all());
     assert!(out.contains("profiles_stats.parquet: 2 of 2 rows differ"), "{}", o.all());
     assert!(out.contains("road_class=good profiles=4: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
     // The same config on both sides shares everything.
@@ -335,4 +398,39 @@ fn export_mesh_writes_a_calculix_deck_and_refuses_unknown_bridges() {
     assert_eq!(o.code(), 2, "{}", o.all());
     assert!(o.stderr().contains("--bridge 9: no such bridge"), "{}", o.all());
     assert!(!d.path().join("b9.inp").exists());
+}
+
+#[test]
+fn an_added_speed_computes_only_the_new_crossings() {
+    let d = Dir::new(SMALL);
+    assert!(d.run(&["run", "coupled"]).stdout().contains("8 of 8 cases computed"));
+    d.write("pipeline.toml", &SMALL.replace("speeds_kmh = [30, 60]", "speeds_kmh = [30, 60, 90]"));
+    let o = d.run(&["run", "coupled"]);
+    assert!(o.stdout().contains("coupled       computed") && o.stdout().contains("4 of 12 cases computed, 8 cached"), "{}", o.all());
+    assert!(o.stdout().contains("modes         fresh"), "{}", o.all());
+}
+
+#[test]
+fn bad_vehicle_and_coupled_keys_are_named() {
+    let table: &[(&str, &str, &str)] = &[
+        ("body = \"trailer\"", "body = \"semi\"", "`vehicle.axles[2].body` = \"semi\": must be one of the bodies: tractor, trailer"),
+        ("mass_kg = 490.0", "mass_kg = -490.0", "`vehicle.axles[0].mass_kg` = -490"),
+        ("pivot = { body = \"tractor\", x_m = -2.215 }", "", "`vehicle.bodies[1].pivot` = (missing)"),
+        ("dt_s = 0.002", "dt_s = 0.0", "`coupled.dt_s` = 0"),
+        ("lane_centres_m = [1.83, -1.83]", "lane_centres_m = []", "`coupled.lane_centres_m` = []"),
+        ("lead_m = 15.0", "lead_m = 5.0", "`road.lead_m` = 5: must be at least the vehicle's length"),
+    ];
+    for (from, to, want) in table {
+        assert!(SMALL.contains(from), "test table: {from:?} not in the config");
+        let d = Dir::new(&SMALL.replacen(from, to, 1));
+        let o = d.run(&["run", "all"]);
+        assert_eq!(o.code(), 2, "{to:?}: {}", o.all());
+        assert!(o.stderr().contains(want), "{to:?}: expected {want:?} in\n{}", o.all());
+    }
+    // A time step too coarse for the bridge's modes: the case fails, naming the key, and is not cached.
+    let d = Dir::new(&SMALL.replace("dt_s = 0.002", "dt_s = 0.01"));
+    let o = d.run(&["run", "coupled"]);
+    assert_eq!(o.code(), 1, "{}", o.all());
+    assert!(o.stderr().contains("too coarse") && o.stderr().contains("coupled.dt_s = 0.01"), "{}", o.all());
+    assert!(!d.path().join("cache/cases/coupled").exists(), "nothing cached for failed cases");
 }

@@ -62,3 +62,48 @@ pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     println!("  time grows as DOFs^{slope:.2} over this range");
     Ok(())
 }
+
+/// Times the coupled crossings of replicate 1 of every (bridge, load case, speed, class) of
+/// the design (no cache), and extrapolates to the whole design.
+pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
+    use crate::stages::cases::crossings;
+    use crate::stages::coupled::{modal_bridge, read_bridge, run_case};
+    use crate::stages::profiles::{profile_of, spec_of};
+    use rayon::prelude::*;
+    let (_, solved, scale) = modes::compute(plan).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let truck = plan.vehicle.truck.model();
+    let all = crossings(plan);
+    let sample: Vec<_> = all.iter().filter(|c| c.replicate == 1).cloned().collect();
+    // The modal bridges, through the same tables the stage reads.
+    let mut bridges = std::collections::BTreeMap::new();
+    for (s, k) in solved.iter().zip(&scale) {
+        let (deck, girders, spectrum) = modes::tables_of(s, *k);
+        let data = read_bridge(&deck, &girders, &spectrum).map_err(|e| anyhow::anyhow!("{e}"))?;
+        for &lc in &plan.design.load_cases {
+            bridges.insert((s.id, lc), modal_bridge(plan, &data, &truck, lc).map_err(anyhow::Error::msg)?);
+        }
+    }
+    let profiles: Vec<_> = sample.iter().map(|c| profile_of(&spec_of(plan, c), plan.seed, &c.id())).collect();
+    let steps_of = |c: &crate::stages::cases::Crossing| {
+        let mb = &bridges[&(c.bridge, c.load_case)];
+        let v = c.speed_kmh / 3.6;
+        let f1 = mb.omega[0] / (2.0 * std::f64::consts::PI);
+        ((plan.road.approach_m + mb.span_m + truck.length_m()) / v + plan.coupled.free_vibration_periods / f1) / plan.coupled.dt_s
+    };
+    let steps: f64 = sample.iter().map(steps_of).sum();
+    let mut times = Vec::new();
+    for _ in 0..repeat {
+        let (t, r) = timed(|| {
+            sample.par_iter().zip(&profiles).map(|(c, p)| run_case(plan, &bridges[&(c.bridge, c.load_case)], &truck, c, p)).collect::<Result<Vec<_>, _>>()
+        });
+        r.map_err(|e| anyhow::anyhow!("{e}"))?;
+        times.push(t);
+    }
+    let t = median(times);
+    let threads = rayon::current_num_threads();
+    let all_steps: f64 = all.iter().map(steps_of).sum();
+    println!("coupled: {} crossings (replicate 1 of every case), {threads} threads, median {t:.3} s over {repeat} runs", sample.len());
+    println!("  {:.0} crossings/s; {:.2} us per time step per thread ({:.0} steps in all)", sample.len() as f64 / t, t * threads as f64 / steps * 1e6, steps);
+    println!("  the whole design ({} crossings, {:.2e} steps): about {:.1} s cold", all.len(), all_steps, t * all_steps / steps);
+    Ok(())
+}

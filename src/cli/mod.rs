@@ -62,10 +62,10 @@ pub enum Command {
         #[arg(long, default_value_t = 20)]
         max_rows: usize,
     },
-    /// Time the expensive stages (no cache): `modes`.
+    /// Time the expensive stages (no cache): `modes` or `coupled`.
     Bench {
         /// What to time.
-        #[arg(value_parser = ["modes"])]
+        #[arg(value_parser = ["modes", "coupled"])]
         what: String,
         /// Repeats per measurement (the median is reported).
         #[arg(long, default_value_t = 5)]
@@ -167,6 +167,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
             let plan = load_plan(&cli.config)?;
             match what.as_str() {
                 "modes" => bench::modes_bench(&plan, (*repeat).max(1))?,
+                "coupled" => bench::coupled_bench(&plan, (*repeat).max(1))?,
                 other => unreachable!("clap admits only the listed benches, not {other}"),
             }
             Ok(0)

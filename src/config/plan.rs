@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::raw::{RawBridge, RawConfig, RawModes, RawRoad};
+use super::raw::{RawBridge, RawConfig, RawCoupled, RawModes, RawRoad, RawVehicle};
+use crate::vehicle::{Axle, Body, Pivot, TruckSpec};
 use crate::bridge::section::{aashto, GirderSection};
 use crate::bridge::{BridgeSpec, Material};
 use super::ConfigError;
@@ -17,7 +18,24 @@ pub struct Plan {
     pub design: Design,
     pub road: RoadPlan,
     pub modes: ModesPlan,
+    pub coupled: CoupledPlan,
+    pub vehicle: VehiclePlan,
     pub bridges: Vec<Bridge>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct CoupledPlan {
+    pub dt_s: f64,
+    pub damping_ratio: f64,
+    pub free_vibration_periods: f64,
+    pub static_correction: bool,
+    pub lane_centres_m: Vec<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct VehiclePlan {
+    pub name: String,
+    pub truck: TruckSpec,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -214,6 +232,8 @@ impl Checker {
             return Err(self.err("design.replicates", d.replicates, "must be an integer in [1, 10000]"));
         }
         let road = self.road(&raw.road, &d.road_classes)?;
+        let coupled = self.coupled(&raw.coupled, &d.load_cases)?;
+        let vehicle = self.vehicle(&raw.vehicle)?;
         for b in bridges.iter().filter(|b| d.main_bridges.contains(&b.id) || d.validation_bridges.contains(&b.id)) {
             let points = profile_points(&road, b.span_m);
             if points < road.periodogram_points {
@@ -228,7 +248,97 @@ impl Checker {
             road_classes: d.road_classes.clone(),
             replicates: d.replicates,
         };
-        Ok(Plan { seed: raw.seed, design, road, modes, bridges })
+        let length = vehicle.truck.model().length_m();
+        if length > road.lead_m {
+            return Err(self.err("road.lead_m", road.lead_m, &format!("must be at least the vehicle's length, {length:.3} m (front to rear axle), so its rear axle starts on the profile")));
+        }
+        if length >= road.run_out_m {
+            return Err(self.err("road.run_out_m", road.run_out_m, &format!("must exceed the vehicle's length, {length:.3} m, plus the free-vibration distance")));
+        }
+        Ok(Plan { seed: raw.seed, design, road, modes, coupled, vehicle, bridges })
+    }
+
+    fn coupled(&self, c: &RawCoupled, load_cases: &[u8]) -> Result<CoupledPlan, ConfigError> {
+        let need = load_cases.iter().copied().max().unwrap_or(1) as usize;
+        if c.lane_centres_m.len() < need {
+            return Err(self.err("coupled.lane_centres_m", format!("{:?}", c.lane_centres_m), &format!("needs {need} lane centre(s) for the load cases of design.load_cases")));
+        }
+        for (i, y) in c.lane_centres_m.iter().enumerate() {
+            self.num(&format!("coupled.lane_centres_m[{i}]"), *y, -100.0, 100.0, false)?;
+        }
+        Ok(CoupledPlan {
+            dt_s: self.num("coupled.dt_s", c.dt_s, 0.0, 1.0, true)?,
+            damping_ratio: self.num("coupled.damping_ratio", c.damping_ratio, 0.0, 1.0, false)?,
+            free_vibration_periods: self.num("coupled.free_vibration_periods", c.free_vibration_periods, 0.0, 100.0, false)?,
+            static_correction: c.static_correction,
+            lane_centres_m: c.lane_centres_m.clone(),
+        })
+    }
+
+    fn vehicle(&self, v: &RawVehicle) -> Result<VehiclePlan, ConfigError> {
+        if v.bodies.is_empty() || v.axles.is_empty() {
+            return Err(self.err("vehicle.bodies", format!("{} bodies, {} axles", v.bodies.len(), v.axles.len()), "a vehicle needs at least one body and one axle"));
+        }
+        let gravity = self.num("vehicle.gravity_m_s2", v.gravity_m_s2, 0.0, 100.0, false)?;
+        let mut bodies: Vec<Body> = Vec::new();
+        for (i, b) in v.bodies.iter().enumerate() {
+            let k = |f: &str| format!("vehicle.bodies[{i}].{f}");
+            if bodies.iter().any(|o| o.name == b.name) {
+                return Err(self.err(&k("name"), format!("{:?}", b.name), "body names must be unique"));
+            }
+            let pivot = match &b.pivot {
+                None if i > 0 => return Err(self.err(&k("pivot"), "(missing)", "every body after the first hangs on a pivot of an earlier body")),
+                None => None,
+                Some(_) if i == 0 => return Err(self.err(&k("pivot"), "(given)", "the first body stands on its own axles; it has no pivot")),
+                Some(p) => {
+                    let parent = bodies.iter().position(|o| o.name == p.body).ok_or_else(|| self.err(&k("pivot.body"), format!("{:?}", p.body), "must name a body declared before this one"))?;
+                    Some(Pivot { parent, x_m: self.num(&k("pivot.x_m"), p.x_m, -100.0, 100.0, false)? })
+                }
+            };
+            bodies.push(Body {
+                name: b.name.clone(),
+                mass_kg: self.num(&k("mass_kg"), b.mass_kg, 0.0, 1e7, true)?,
+                pitch_inertia_kg_m2: self.num(&k("pitch_inertia_kg_m2"), b.pitch_inertia_kg_m2, 0.0, 1e9, true)?,
+                roll_inertia_kg_m2: self.num(&k("roll_inertia_kg_m2"), b.roll_inertia_kg_m2, 0.0, 1e9, true)?,
+                x_m: self.num(&k("x_m"), b.x_m, -100.0, 100.0, false)?,
+                pivot,
+            });
+        }
+        let mut axles = Vec::new();
+        for (i, a) in v.axles.iter().enumerate() {
+            let k = |f: &str| format!("vehicle.axles[{i}].{f}");
+            let body = bodies.iter().position(|o| o.name == a.body).ok_or_else(|| {
+                let names: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+                self.err(&k("body"), format!("{:?}", a.body), &format!("must be one of the bodies: {}", names.join(", ")))
+            })?;
+            let mass_kg = self.num(&k("mass_kg"), a.mass_kg, 0.0, 1e6, true)?;
+            let half_track_m = self.num(&k("half_track_m"), a.half_track_m, 0.0, 10.0, true)?;
+            let roll = a.roll_inertia_kg_m2.unwrap_or(mass_kg * half_track_m * half_track_m / 3.0);
+            axles.push(Axle {
+                name: a.name.clone(),
+                body,
+                x_m: self.num(&k("x_m"), a.x_m, -100.0, 100.0, false)?,
+                mass_kg,
+                roll_inertia_kg_m2: self.num(&k("roll_inertia_kg_m2"), roll, 0.0, 1e9, true)?,
+                half_track_m,
+                suspension_stiffness_n_per_m: self.num(&k("suspension_stiffness_n_per_m"), a.suspension_stiffness_n_per_m, 0.0, 1e12, true)?,
+                suspension_damping_ns_per_m: self.num(&k("suspension_damping_ns_per_m"), a.suspension_damping_ns_per_m, 0.0, 1e12, false)?,
+                tyre_stiffness_n_per_m: self.num(&k("tyre_stiffness_n_per_m"), a.tyre_stiffness_n_per_m, 0.0, 1e12, true)?,
+                tyre_damping_ns_per_m: self.num(&k("tyre_damping_ns_per_m"), a.tyre_damping_ns_per_m, 0.0, 1e12, false)?,
+            });
+        }
+        // Every body must be carried: by an axle, or (through its pivot) by a body that is.
+        for (i, b) in bodies.iter().enumerate() {
+            if !axles.iter().any(|a| a.body == i) && i == 0 {
+                return Err(self.err("vehicle.axles", format!("none on {:?}", b.name), "the first body needs at least one axle"));
+            }
+        }
+        let truck = TruckSpec { bodies, axles, gravity_m_s2: gravity };
+        let m = truck.model();
+        if m.stiffness_on_ground().cholesky().is_none() {
+            return Err(self.err("vehicle", format!("{:?}", v.name), "is not stable on its tyres (a body with no axle under it, or a pivot that leaves a mechanism)"));
+        }
+        Ok(VehiclePlan { name: v.name.clone(), truck })
     }
 
     fn modes(&self, m: &RawModes) -> Result<ModesPlan, ConfigError> {

@@ -15,6 +15,8 @@ pub struct RawConfig {
     pub design: RawDesign,
     pub road: RawRoad,
     pub modes: RawModes,
+    pub coupled: RawCoupled,
+    pub vehicle: RawVehicle,
     /// Values every `[[bridges]]` entry takes unless it gives its own.
     #[serde(default)]
     pub bridge_defaults: RawBridge,
@@ -101,4 +103,62 @@ pub struct RawModes {
     pub support_penalty: f64,
     pub drilling_factor: f64,
     pub tolerance: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCoupled {
+    /// RK4 time step.
+    pub dt_s: f64,
+    /// Modal damping ratio eta of every mode.
+    pub damping_ratio: f64,
+    /// Free vibration after the last axle leaves, in periods of the bridge's first mode.
+    pub free_vibration_periods: f64,
+    /// Add the truncated modes' static response (mode-acceleration method).
+    pub static_correction: bool,
+    /// Lane centre lines across the deck: lane 1 (Load Case I), lane 2 (with lane 1: Load Case II).
+    pub lane_centres_m: Vec<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawVehicle {
+    pub name: String,
+    pub gravity_m_s2: f64,
+    pub bodies: Vec<RawBody>,
+    pub axles: Vec<RawAxle>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBody {
+    pub name: String,
+    pub mass_kg: f64,
+    pub pitch_inertia_kg_m2: f64,
+    pub roll_inertia_kg_m2: f64,
+    pub x_m: f64,
+    pub pivot: Option<RawPivot>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPivot {
+    pub body: String,
+    pub x_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAxle {
+    pub name: String,
+    pub body: String,
+    pub x_m: f64,
+    pub mass_kg: f64,
+    /// Default m B^2 / 3 [choice].
+    pub roll_inertia_kg_m2: Option<f64>,
+    pub half_track_m: f64,
+    pub suspension_stiffness_n_per_m: f64,
+    pub suspension_damping_ns_per_m: f64,
+    pub tyre_stiffness_n_per_m: f64,
+    pub tyre_damping_ns_per_m: f64,
 }

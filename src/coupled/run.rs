@@ -35,6 +35,9 @@ pub struct Crossing<'a> {
     pub approach_m: f64,
     pub free_vibration_s: f64,
     pub dt_s: f64,
+    /// Add the static response of the truncated modes to the instantaneous contact forces
+    /// (mode-acceleration method): u_g += sum_c P_c [I_g(x_c) - sum_i phi_ig phi_i(x_c) / omega_i^2].
+    pub static_correction: bool,
     pub record_history: bool,
 }
 
@@ -139,17 +142,35 @@ pub fn crossing(c: &Crossing) -> Result<CrossingResult, CoupledError> {
     let (mut f, mut df, mut modal) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
     let deflection = |y: &[f64], k: usize| -(0..m).map(|i| b.girder_phi[k][i] * y[i]).sum::<f64>();
     let mut now = vec![0.0; g];
+    let wheels: Vec<(f64, usize)> = sys.vehicles.iter().flat_map(|v| v.wheels.iter().map(|w| (w.x_m, w.line))).collect();
+    let mut inf = vec![0.0; g];
+    let mut dinf = vec![0.0; g];
     for n in 0..=steps {
         let t = n as f64 * c.dt_s;
-        for (k, r) in rd.iter_mut().enumerate() {
-            now[k] = deflection(&y, k);
-            *r = r.max(now[k]);
+        for (k, v) in now.iter_mut().enumerate() {
+            *v = deflection(&y, k);
         }
         if n == steps {
+            for (k, r) in rd.iter_mut().enumerate() {
+                *r = r.max(now[k]);
+            }
             break;
         }
         // The step evaluates the contact forces at its start (t, y_n) into s.p_start.
         rk.step(&sys, t, c.dt_s, &mut y, &mut s);
+        if c.static_correction {
+            let x_front = x0 + c.speed_m_s * t;
+            for (&(xm, line), &p) in wheels.iter().zip(&s.p_start) {
+                if b.residual[line].eval(x_front + xm, &mut inf, &mut dinf) {
+                    for k in 0..g {
+                        now[k] += p * inf[k];
+                    }
+                }
+            }
+        }
+        for (k, r) in rd.iter_mut().enumerate() {
+            *r = r.max(now[k]);
+        }
         min_p = s.p_start.iter().fold(min_p, |a, p| a.min(*p));
         if let Some(h) = hist.as_mut() {
             let x_front = x0 + c.speed_m_s * t;

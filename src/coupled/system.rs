@@ -33,8 +33,8 @@ pub(crate) struct Vehicle {
     pub n: usize,
     pub offset: usize,
     pub minv: Vec<f64>,
-    pub k: Vec<f64>,
-    pub c: Vec<f64>,
+    /// Non-zero (i, j, K_ij, C_ij) of the suspension matrices.
+    pub kc: Vec<(usize, usize, f64, f64)>,
     pub gravity: Vec<f64>,
     pub wheels: Vec<Wheel>,
 }
@@ -47,6 +47,9 @@ pub struct Coupled<'a> {
     /// Front contact position at t = 0.
     pub(crate) x0: f64,
     dim: usize,
+    /// 2 eta_i omega_i and omega_i^2.
+    c_modal: Vec<f64>,
+    k_modal: Vec<f64>,
 }
 
 pub struct Scratch {
@@ -83,10 +86,13 @@ impl<'a> Coupled<'a> {
                 };
                 wheels.push(Wheel { x_m: c.x_m, line, tyre, force });
             }
-            out.push(Vehicle { n, offset, minv: flat(&minv), k: flat(&v.stiffness), c: flat(&v.damping), gravity: v.gravity.iter().copied().collect(), wheels });
+            let kc = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).filter(|&(i, j)| v.stiffness[(i, j)] != 0.0 || v.damping[(i, j)] != 0.0).map(|(i, j)| (i, j, v.stiffness[(i, j)], v.damping[(i, j)])).collect();
+            out.push(Vehicle { n, offset, minv: flat(&minv), kc, gravity: v.gravity.iter().copied().collect(), wheels });
             offset += 2 * n;
         }
-        Ok(Coupled { bridge, vehicles: out, profile, speed, x0, dim: offset })
+        let c_modal = bridge.eta.iter().zip(&bridge.omega).map(|(e, w)| 2.0 * e * w).collect();
+        let k_modal = bridge.omega.iter().map(|w| w * w).collect();
+        Ok(Coupled { bridge, vehicles: out, profile, speed, x0, dim: offset, c_modal, k_modal })
     }
 
     pub fn contacts(&self) -> usize {
@@ -109,35 +115,32 @@ impl System for Coupled<'_> {
 
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], s: &mut Scratch) {
         let m = self.bridge.modes();
-        let (xi, xid) = (&y[..m], &y[m..2 * m]);
+        let (xi, rest) = y.split_at(m);
+        let xid = &rest[..m];
+        let (dxi, drest) = dy.split_at_mut(m);
+        let (dxid, dveh) = drest.split_at_mut(m);
         let b = self.bridge;
-        dy[..m].copy_from_slice(xid);
-        for i in 0..m {
-            dy[m + i] = -2.0 * b.eta[i] * b.omega[i] * xid[i] - b.omega[i] * b.omega[i] * xi[i];
+        dxi.copy_from_slice(xid);
+        for (((d, c), k), (x, xd)) in dxid.iter_mut().zip(&self.c_modal).zip(&self.k_modal).zip(xi.iter().zip(xid)) {
+            *d = -c * xd - k * x;
         }
         let x_front = self.x0 + self.speed * t;
+        let phi = &mut s.phi[..m];
         let mut ci = 0;
         for v in &self.vehicles {
-            let (q, qd) = (&y[v.offset..v.offset + v.n], &y[v.offset + v.n..v.offset + 2 * v.n]);
+            let off = v.offset - 2 * m;
+            let (q, qd) = (&rest[m + off..m + off + v.n], &rest[m + off + v.n..m + off + 2 * v.n]);
             let fq = &mut s.fq[..v.n];
-            for i in 0..v.n {
-                let mut f = v.gravity[i];
-                for j in 0..v.n {
-                    f -= v.k[i * v.n + j] * q[j] + v.c[i * v.n + j] * qd[j];
-                }
-                fq[i] = f;
+            fq.copy_from_slice(&v.gravity);
+            for &(i, j, k, c) in &v.kc {
+                fq[i] -= k * q[j] + c * qd[j];
             }
             for w in &v.wheels {
                 let x = x_front + w.x_m;
                 let (r, rp) = road_at(self.profile, x);
                 let (mut u, mut ud) = (r, self.speed * rp);
-                let on = b.lines[w.line].1.eval(x, &mut s.phi, &mut s.dphi);
-                if on {
-                    let (mut wv, mut wd) = (0.0, 0.0);
-                    for i in 0..m {
-                        wv += s.phi[i] * xi[i];
-                        wd += s.phi[i] * xid[i] + self.speed * s.dphi[i] * xi[i];
-                    }
+                let deflection = b.lines[w.line].1.deflection(x, self.speed, xi, xid, phi, &mut s.dphi);
+                if let Some((wv, wd)) = deflection {
                     u += wv;
                     ud += wd;
                 }
@@ -158,19 +161,19 @@ impl System for Coupled<'_> {
                 };
                 s.p[ci] = p;
                 ci += 1;
-                if on {
-                    for i in 0..m {
-                        dy[m + i] -= p * s.phi[i];
+                if deflection.is_some() {
+                    for (d, f) in dxid.iter_mut().zip(phi.iter()) {
+                        *d -= p * f;
                     }
                 }
             }
-            dy[v.offset..v.offset + v.n].copy_from_slice(qd);
-            for i in 0..v.n {
-                let mut a = 0.0;
-                for j in 0..v.n {
-                    a += v.minv[i * v.n + j] * fq[j];
-                }
-                dy[v.offset + v.n + i] = a;
+            if v.n == 0 {
+                continue;
+            }
+            let (dq, dqd) = dveh[off..off + 2 * v.n].split_at_mut(v.n);
+            dq.copy_from_slice(qd);
+            for (d, row) in dqd.iter_mut().zip(v.minv.chunks_exact(v.n)) {
+                *d = row.iter().zip(fq.iter()).map(|(a, b)| a * b).sum();
             }
         }
     }

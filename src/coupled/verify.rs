@@ -61,7 +61,7 @@ fn moving_force_matches_frybas_series_undamped_and_damped() {
             let force = moving_forces(&[(0.0, p)]);
             let t_max = (modes as f64 * PI / L).powi(2) * (EI / MU).sqrt();
             let dt = 2.0 * PI / t_max / 60.0;
-            let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: v, approach_m: 0.0, free_vibration_s: 1.0 / f1, dt_s: dt, record_history: false };
+            let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: v, approach_m: 0.0, free_vibration_s: 1.0 / f1, dt_s: dt, static_correction: false, record_history: false };
             let r = crossing(&c).unwrap();
             let t_end = L / v + 1.0 / f1;
             let samples = 200_000;
@@ -137,7 +137,7 @@ fn sprung_mass_matches_an_independent_solution() {
     let veh = sprung_mass(m, k, c, 9.81);
     let f1 = b.omega[0] / (2.0 * PI);
     let dt = 2e-4;
-    let cr = Crossing { bridge: &b, vehicles: vec![(&veh, 0.0)], profile: None, speed_m_s: v, approach_m: approach, free_vibration_s: 1.0 / f1, dt_s: dt, record_history: false };
+    let cr = Crossing { bridge: &b, vehicles: vec![(&veh, 0.0)], profile: None, speed_m_s: v, approach_m: approach, free_vibration_s: 1.0 / f1, dt_s: dt, static_correction: false, record_history: false };
     let r = crossing(&cr).unwrap();
     let t_end = (approach + L) / v + 1.0 / f1;
     let want = sprung_reference(m, k, c, v, modes, approach, t_end, dt / 4.0);
@@ -153,7 +153,7 @@ fn a_light_stiff_sprung_mass_acts_as_a_moving_force() {
     let force = moving_forces(&[(0.0, m * 9.81)]);
     let f1 = b.omega[0] / (2.0 * PI);
     let run = |veh| {
-        let c = Crossing { bridge: &b, vehicles: vec![(veh, 0.0)], profile: None, speed_m_s: v, approach_m: 2.0, free_vibration_s: 1.0 / f1, dt_s: 5e-5, record_history: false };
+        let c = Crossing { bridge: &b, vehicles: vec![(veh, 0.0)], profile: None, speed_m_s: v, approach_m: 2.0, free_vibration_s: 1.0 / f1, dt_s: 5e-5, static_correction: false, record_history: false };
         crossing(&c).unwrap().rd_m[0]
     };
     let (a, bf) = (run(&veh), run(&force));
@@ -207,6 +207,6 @@ fn rk4_on_the_coupled_system_converges_at_fourth_order() {
 fn a_too_coarse_time_step_is_refused() {
     let b = beam(5, 0.02);
     let force = moving_forces(&[(0.0, 1e5)]);
-    let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: 10.0, approach_m: 0.0, free_vibration_s: 0.1, dt_s: 0.05, record_history: false };
+    let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: 10.0, approach_m: 0.0, free_vibration_s: 0.1, dt_s: 0.05, static_correction: false, record_history: false };
     assert!(matches!(crossing(&c), Err(super::run::CoupledError::TimeStep { .. })));
 }

@@ -7,8 +7,9 @@
 //! cache/refs/<stage>.json                 pre-image of the stage's last run (for `explain`)
 //! ```
 //!
-//! Every file is written to a temporary file in its own directory, fsynced and renamed into
-//! place, so a reader sees either nothing or a complete file. A stage entry is written only
+//! Every file is written to a temporary file in its own directory and renamed into place, so a
+//! reader sees either nothing or a complete file; objects, stage entries and refs are fsynced
+//! first, case entries are not (their hash check on read covers a crash). A stage entry is written only
 //! after all of its objects, so a writer killed half way leaves no entry that points at missing
 //! data. Every read is verified (objects against their name, case results against their
 //! recorded hash, entries against their key); what fails is reported as [`Lookup::Corrupt`] and
@@ -167,7 +168,7 @@ impl Store {
     pub fn put_case(&self, stage: &str, key: &str, case: &str, result: Value) -> Result<(), StoreError> {
         let hash = content_hash(&to_json(&result));
         let entry = CaseEntry { key: key.to_string(), case: case.to_string(), result, hash };
-        write_atomic(&self.case_path(stage, key), &to_json(&entry))
+        write_renamed(&self.case_path(stage, key), &to_json(&entry), false)
     }
 
     pub fn get_case(&self, stage: &str, key: &str) -> Lookup<CaseEntry> {
@@ -229,6 +230,13 @@ fn read_json<T: DeserializeOwned>(path: &Path) -> Lookup<T> {
 
 /// Writes `bytes` to `path` through a fsynced temporary file in the same directory.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
+    write_renamed(path, bytes, true)
+}
+
+/// Writes through a temporary file and a rename; `durable` adds the fsync. Case entries skip
+/// it: a case entry damaged by a crash fails its hash check on read and is recomputed, so
+/// fsync would buy durability of cheap results, not correctness (and cost ~2 ms per case).
+fn write_renamed(path: &Path, bytes: &[u8], durable: bool) -> Result<(), StoreError> {
     let dir = path.parent().expect("cache paths have a parent");
     fs::create_dir_all(dir).map_err(io(dir))?;
     let mut tmp = tempfile::Builder::new().prefix(".tmp-").tempfile_in(dir).map_err(io(dir))?;
@@ -239,7 +247,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
         tmp.as_file().set_permissions(fs::Permissions::from_mode(0o644)).map_err(io(path))?;
     }
     tmp.write_all(bytes).map_err(io(path))?;
-    tmp.as_file().sync_all().map_err(io(path))?;
+    if durable {
+        tmp.as_file().sync_all().map_err(io(path))?;
+    }
     tmp.persist(path).map_err(|e| StoreError::Io { path: path.to_path_buf(), source: e.error })?;
     Ok(())
 }
@@ -260,6 +270,21 @@ mod tests {
         s.put_object(b"hello").unwrap();
         assert_eq!(s.get_object(&h).unwrap(), b"hello");
         assert!(matches!(s.get_object(&"0".repeat(64)), Err(StoreError::MissingObject(_))));
+    }
+
+    #[test]
+    fn case_results_round_trip_exactly() {
+        // serde_json's default float parser is not exact; `float_roundtrip` makes it so, and
+        // without it cached results would differ from fresh ones by an ulp (and fail the hash).
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::new(dir.path());
+        let mut r = crate::rng::stream(9, "t", "floats");
+        let xs: Vec<f64> = (0..2000).map(|_| (crate::rng::uniform(&mut r) - 0.5) * 10f64.powi((crate::rng::uniform(&mut r) * 40.0) as i32 - 20)).collect();
+        let key = "ef".repeat(32);
+        s.put_case("c", &key, "x", serde_json::to_value(&xs).unwrap()).unwrap();
+        let Lookup::Hit(e) = s.get_case("c", &key) else { panic!("entry must verify") };
+        let back: Vec<f64> = serde_json::from_value(e.result).unwrap();
+        assert!(back.iter().zip(&xs).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! ```
 
 pub mod cases;
+pub mod coupled;
 mod declared;
 pub mod modes;
 pub mod profiles;
@@ -20,7 +21,7 @@ pub fn pipeline() -> Pipeline<Plan> {
     Pipeline::new(vec![
         Box::new(modes::Modes),
         Box::new(profiles::Profiles),
-        Box::new(Declared { id: "coupled", deps: &["modes", "profiles"] }),
+        Box::new(coupled::Coupled),
         Box::new(Declared { id: "impact", deps: &["coupled"] }),
         Box::new(Declared { id: "distribution", deps: &["impact"] }),
         Box::new(Declared { id: "confidence", deps: &["impact", "distribution"] }),

@@ -4,7 +4,8 @@
 //!
 //! Outputs: `modes` (results/modes.parquet), `f1` (results/modes_f1.parquet: the comparison
 //! with Table 1), and per bridge `deck_b<id>` (every field's nodal w, theta_x, theta_y on the deck
-//! grid: mode m as field m >= 1, the influence field of girder g as field -g) and `girders_b<id>`.
+//! grid: mode m as field m >= 1, the influence field of girder g as field -g), `girders_b<id>` and
+//! `spectrum_b<id>` (calibrated frequencies).
 //!
 //! Calibration (`calibrate_f1_hz`, the model updating of the paper's ref. [26]): the whole
 //! stiffness matrix is scaled by s = (f_target / f1)^2, where f1 is the model's first vertical
@@ -129,8 +130,10 @@ impl Stage<Plan> for Modes {
             Output::table("f1", &f1_table(&bridges, &solved, &scale), Some("modes_f1.parquet"))?,
         ];
         for (s, k) in solved.iter().zip(&scale) {
-            outs.push(Output::table(&format!("deck_b{}", s.id), &deck_table(s, *k), None)?);
-            outs.push(Output::table(&format!("girders_b{}", s.id), &girders_table(s), None)?);
+            let (deck, girders, spectrum) = tables_of(s, *k);
+            outs.push(Output::table(&format!("deck_b{}", s.id), &deck, None)?);
+            outs.push(Output::table(&format!("girders_b{}", s.id), &girders, None)?);
+            outs.push(Output::table(&format!("spectrum_b{}", s.id), &spectrum, None)?);
         }
         Ok(outs)
     }
@@ -219,6 +222,18 @@ fn deck_table(s: &Solved, scale: f64) -> Table {
         .with("w", Column::F64(w))
         .with("theta_x", Column::F64(tx))
         .with("theta_y", Column::F64(ty))
+}
+
+/// The per-bridge artifacts: deck fields, girder lines, calibrated spectrum.
+pub fn tables_of(s: &Solved, scale: f64) -> (Table, Table, Table) {
+    (deck_table(s, scale), girders_table(s), spectrum_table(s, scale))
+}
+
+/// One bridge's calibrated frequencies (so a downstream case keys on its own bridge only).
+fn spectrum_table(s: &Solved, scale: f64) -> Table {
+    Table::new()
+        .with("mode", Column::I64((1..=s.modes.len() as i64).collect()))
+        .with("freq_hz", Column::F64(s.modes.iter().map(|m| m.freq_hz * scale.sqrt()).collect()))
 }
 
 fn girders_table(s: &Solved) -> Table {
