@@ -12,6 +12,7 @@ pub mod cli;
 pub mod config;
 pub mod coupled;
 pub mod pipeline;
+pub mod plot;
 pub mod rng;
 pub mod road;
 pub mod stages;

@@ -434,3 +434,33 @@ fn bad_vehicle_and_coupled_keys_are_named() {
     assert!(o.stderr().contains("too coarse") && o.stderr().contains("coupled.dt_s = 0.01"), "{}", o.all());
     assert!(!d.path().join("cache/cases/coupled").exists(), "nothing cached for failed cases");
 }
+
+#[test]
+fn simulate_runs_one_crossing_and_reports_json() {
+    let d = Dir::new(SMALL);
+    let case = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/beam_moving_force.toml")).unwrap();
+    d.write("case.toml", &case);
+    let o = d.run(&["simulate", "case.toml", "--out", "sim"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    let j: serde_json::Value = serde_json::from_str(o.stdout().trim()).unwrap();
+    let pl3 = 1e5 * 20f64.powi(3) / (48.0 * 1.05e10);
+    assert!((j["rs_m"].as_f64().unwrap() / pl3 - 1.0).abs() < 1e-6, "{j}");
+    assert!(j["im"].as_f64().unwrap() > 0.0 && j["girder"] == 1);
+    assert!(d.path().join("sim/history.parquet").exists() && d.path().join("sim/deflection.png").exists());
+    // A pipeline bridge reproduces the pipeline's own crossing.
+    d.write("b1.toml", "[bridge]\nkind = \"pipeline\"\nid = 1\n[vehicle]\nkind = \"hs20\"\n[run]\nspeed_kmh = 30\nroad_class = \"good\"\nreplicate = 2\n");
+    let o = d.run(&["simulate", "b1.toml", "--out", "sim1"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    let j: serde_json::Value = serde_json::from_str(o.stdout().trim()).unwrap();
+    d.run(&["run", "coupled"]);
+    let t = repro::pipeline::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
+    let row = (0..t.height()).find(|&i| t.f64s("speed_kmh").unwrap()[i] == 30.0 && t.strs("road_class").unwrap()[i] == "good" && t.i64s("replicate").unwrap()[i] == 2 && t.i64s("girder").unwrap()[i] == j["girder"].as_i64().unwrap()).unwrap();
+    assert_eq!(t.f64s("rd_m").unwrap()[row], j["rd_m"].as_f64().unwrap());
+    // Bad input: exit 2 naming the key.
+    d.write("bad.toml", &case.replace("speed_m_s = 25.0", "speed_m_s = -25.0"));
+    let o = d.run(&["simulate", "bad.toml"]);
+    assert_eq!(o.code(), 2, "{}", o.all());
+    assert!(o.stderr().contains("speed = -25 m/s"), "{}", o.all());
+    d.write("bad2.toml", &case.replace("kind = \"beam\"", "kind = \"arch\""));
+    assert_eq!(d.run(&["simulate", "bad2.toml"]).code(), 2);
+}

@@ -7,6 +7,7 @@ mod bench;
 mod diff;
 mod gc;
 mod show;
+mod simulate;
 
 use std::path::{Path, PathBuf};
 
@@ -70,6 +71,13 @@ pub enum Command {
         /// Repeats per measurement (the median is reported).
         #[arg(long, default_value_t = 5)]
         repeat: usize,
+    },
+    /// Run and show one crossing described by a small TOML (see examples/).
+    Simulate {
+        case: PathBuf,
+        /// Where history.parquet and deflection.png go.
+        #[arg(long, default_value = "simulate")]
+        out: PathBuf,
     },
     /// Write a bridge's finite-element model for another FE code (CalculiX), with a frequency step.
     ExportMesh {
@@ -171,6 +179,10 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
                 other => unreachable!("clap admits only the listed benches, not {other}"),
             }
             Ok(0)
+        }
+        Command::Simulate { case, out } => {
+            let plan = load_plan(&cli.config)?;
+            simulate::simulate(&plan, &cli.config, &store, case, out)
         }
         Command::ExportMesh { bridge, format, modes, out } => {
             let plan = load_plan(&cli.config)?;
