@@ -9,6 +9,7 @@
 
 pub mod bridge;
 pub mod cli;
+pub mod codes;
 pub mod config;
 pub mod coupled;
 pub mod pipeline;
@@ -16,4 +17,5 @@ pub mod plot;
 pub mod rng;
 pub mod road;
 pub mod stages;
+pub mod stats;
 pub mod vehicle;

@@ -92,6 +92,14 @@ suspension_stiffness_n_per_m = 1969034.0
 suspension_damping_ns_per_m = 7182.0
 tyre_stiffness_n_per_m = 3507429.0
 tyre_damping_ns_per_m = 2000.0
+[statistics]
+intervals = 10                          # [paper] histogram intervals of the chi-square test
+level = 0.99                            # [paper] threshold chi2(0.99, 10 - 1 - 2) = 18.48
+fit = "moments"                         # [choice] or "maximum-likelihood"
+interval_scheme = "equal-width"         # [choice] between the sample's min and max; or "equal-probability"
+
+[confidence]
+rsi = { very_good = 0.7, good = 1.0, average = 1.5, poor = 3.0, very_poor = 6.0 }
 [bridge_defaults]
 girders = 5
 girder_spacing_m = 2.13
@@ -170,7 +178,7 @@ fn run_all_stops_at_unimplemented_stages_and_a_second_run_is_fresh() {
     let o = d.run(&["run", "all"]);
     assert_eq!(o.code(), 1, "{}", o.all());
     assert!(o.stdout().contains("profiles      computed"), "{}", o.all());
-    assert!(o.stderr().contains("stage impact: not implemented yet"), "{}", o.all());
+    assert!(o.stderr().contains("stage figures: not implemented yet"), "{}", o.all());
     assert!(o.stdout().contains("coupled       computed"), "{}", o.all());
     let o = d.run(&["run", "all"]);
     assert!(o.stdout().contains("profiles      fresh"), "{}", o.all());
@@ -203,7 +211,7 @@ fn a_changed_parameter_is_named_by_status_and_explain() {
     let o = d.run(&["status"]);
     assert!(o.stdout().contains("profiles      stale: parameter road.bands: 200 -> 100"), "{}", o.all());
     assert!(o.stdout().contains("modes         missing (never run)"), "{}", o.all());
-    assert!(o.stdout().contains("impact        not implemented yet"), "{}", o.all());
+    assert!(o.stdout().contains("figures       not implemented yet"), "{}", o.all());
     let o = d.run(&["explain", "profiles"]);
     assert!(o.stdout().contains("- parameter road.bands: 200 -> 100"), "{}", o.all());
     let o = d.run(&["why", "profiles"]);
@@ -284,7 +292,7 @@ fn diff_names_parameters_stages_and_rows() {
     assert!(out.contains("road.phi_n0_m3.good: 4e-6 -> "), "{}", o.all());
     assert!(out.contains("profiles      differs: parameter road.convention"), "{}", o.all());
     assert!(out.contains("modes         same key: computed once, shared"), "{}", o.all());
-    assert!(out.contains("impact        A not implemented yet"), "{}", o.all());
+    assert!(out.contains("figures       A not implemented yet"), "{}", o.all());
     assert!(out.contains("profiles_stats.parquet: 2 of 2 rows differ"), "{}", o.all());
     assert!(out.contains("road_class=good profiles=4: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
     // The same config on both sides shares everything.
@@ -463,4 +471,22 @@ fn simulate_runs_one_crossing_and_reports_json() {
     assert!(o.stderr().contains("speed = -25 m/s"), "{}", o.all());
     d.write("bad2.toml", &case.replace("kind = \"beam\"", "kind = \"arch\""));
     assert_eq!(d.run(&["simulate", "bad2.toml"]).code(), 2);
+}
+
+#[test]
+fn verify_compares_with_the_paper_and_exact_checks_hold() {
+    // The small design has one main bridge and no check bridges: the table-6 and pooled rows
+    // are absent, the exact checks (Eq. 11, the threshold) still hold.
+    let d = Dir::new(&SMALL.replace("replicates = 2", "replicates = 3").replace("speeds_kmh = [30, 60]", "speeds_kmh = [30, 60, 90, 120]"));
+    let o = d.run(&["verify"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert!(o.stdout().contains("exact checks: ") && o.stdout().contains(" passed, 0 failed"), "{}", o.all());
+    assert!(o.stdout().contains("Eq. 11 proposed IM, bridges 1, very_poor"), "{}", o.all());
+    let report = String::from_utf8(d.read("results/REPORT.md")).unwrap();
+    assert!(report.contains("## Table 5") && report.contains("## Every check"));
+    // A changed RSI breaks the exact check against Table 5: exit 1.
+    d.write("pipeline.toml", &String::from_utf8(d.read("pipeline.toml")).unwrap().replace("very_poor = 6.0", "very_poor = 5.0"));
+    let o = d.run(&["verify"]);
+    assert_eq!(o.code(), 1, "{}", o.all());
+    assert!(o.stdout().contains("FAIL     Eq. 11 proposed IM, bridges 1, very_poor"), "{}", o.all());
 }

@@ -72,6 +72,8 @@ pub enum Command {
         #[arg(long, default_value_t = 5)]
         repeat: usize,
     },
+    /// Compare the run with the paper's published numbers (runs what is needed first).
+    Verify,
     /// Run and show one crossing described by a small TOML (see examples/).
     Simulate {
         case: PathBuf,
@@ -179,6 +181,32 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
                 other => unreachable!("clap admits only the listed benches, not {other}"),
             }
             Ok(0)
+        }
+        Command::Verify => {
+            let plan = load_plan(&cli.config)?;
+            let walk = Walk { pipeline: &pipeline, plan: &plan, store: &store, progress };
+            let reports = walk.walk(&["report".into()], Mode::Execute).map_err(usage)?;
+            publish(cli, &reports)?;
+            if let Some(bad) = reports.iter().find(|r| r.state.is_error()) {
+                show::run(&reports);
+                anyhow::bail!("stage {} did not complete; nothing to verify", bad.stage);
+            }
+            let art = reports.iter().flat_map(|r| r.outputs.iter()).find(|a| a.record.name == "verification").expect("the report stage writes it");
+            let t = crate::pipeline::Table::from_parquet(&art.bytes)?;
+            let (name, src, kind, paper, ours, tol, pass) = (t.strs("check")?, t.strs("source")?, t.strs("kind")?, t.f64s("paper")?, t.f64s("ours")?, t.strs("tolerance")?, t.bools("pass")?);
+            let (mut ep, mut ef, mut agree, mut other) = (0, 0, 0, 0);
+            for i in 0..t.height() {
+                let verdict = match (kind[i].as_str(), pass[i]) { ("exact", true) => "pass", ("exact", false) => "FAIL", (_, true) => "agrees", _ => "differs" };
+                println!("{verdict:<8} {:<62} paper {:>10.4}  ours {:>10.4}  diff {:>+10.4}  [{}; {}; {}]", name[i], paper[i], ours[i], ours[i] - paper[i], kind[i], tol[i], src[i]);
+                match (kind[i].as_str(), pass[i]) {
+                    ("exact", true) => ep += 1,
+                    ("exact", false) => ef += 1,
+                    (_, p) => { other += 1; agree += p as usize; }
+                }
+            }
+            println!("exact checks: {ep} passed, {ef} failed");
+            println!("model and statistical checks: {agree} of {other} agree with the paper (see results/REPORT.md)");
+            Ok(if ef == 0 { 0 } else { 1 })
         }
         Command::Simulate { case, out } => {
             let plan = load_plan(&cli.config)?;

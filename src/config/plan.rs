@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use super::raw::{RawBridge, RawConfig, RawCoupled, RawModes, RawRoad, RawVehicle};
+use super::raw::{RawBridge, RawConfidence, RawConfig, RawCoupled, RawModes, RawRoad, RawStatistics, RawVehicle};
 use crate::vehicle::{Axle, Body, Pivot, TruckSpec};
 use crate::bridge::section::{aashto, GirderSection};
 use crate::bridge::{BridgeSpec, Material};
@@ -20,7 +20,22 @@ pub struct Plan {
     pub modes: ModesPlan,
     pub coupled: CoupledPlan,
     pub vehicle: VehiclePlan,
+    pub statistics: StatisticsPlan,
+    pub confidence: ConfidencePlan,
     pub bridges: Vec<Bridge>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StatisticsPlan {
+    pub intervals: usize,
+    pub level: f64,
+    pub fit: crate::stats::FitMethod,
+    pub interval_scheme: crate::stats::Intervals,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ConfidencePlan {
+    pub rsi: BTreeMap<RoadClass, f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -255,7 +270,9 @@ impl Checker {
         if length >= road.run_out_m {
             return Err(self.err("road.run_out_m", road.run_out_m, &format!("must exceed the vehicle's length, {length:.3} m, plus the free-vibration distance")));
         }
-        Ok(Plan { seed: raw.seed, design, road, modes, coupled, vehicle, bridges })
+        let statistics = self.statistics(&raw.statistics)?;
+        let confidence = self.confidence(&raw.confidence, &design.road_classes)?;
+        Ok(Plan { seed: raw.seed, design, road, modes, coupled, vehicle, statistics, confidence, bridges })
     }
 
     fn coupled(&self, c: &RawCoupled, load_cases: &[u8]) -> Result<CoupledPlan, ConfigError> {
@@ -339,6 +356,25 @@ impl Checker {
             return Err(self.err("vehicle", format!("{:?}", v.name), "is not stable on its tyres (a body with no axle under it, or a pivot that leaves a mechanism)"));
         }
         Ok(VehiclePlan { name: v.name.clone(), truck })
+    }
+
+    fn statistics(&self, s: &RawStatistics) -> Result<StatisticsPlan, ConfigError> {
+        if !(4..=1000).contains(&s.intervals) {
+            return Err(self.err("statistics.intervals", s.intervals, "must be an integer in [4, 1000] (3 degrees of freedom are used by the fit)"));
+        }
+        let level = self.num("statistics.level", s.level, 0.0, 1.0, true)?;
+        if level >= 1.0 {
+            return Err(self.err("statistics.level", level, "must be below 1"));
+        }
+        Ok(StatisticsPlan { intervals: s.intervals as usize, level, fit: s.fit, interval_scheme: s.interval_scheme })
+    }
+
+    fn confidence(&self, c: &RawConfidence, classes: &[RoadClass]) -> Result<ConfidencePlan, ConfigError> {
+        for class in classes.iter().filter(|c| **c != RoadClass::Smooth) {
+            let v = c.rsi.get(class).ok_or_else(|| self.err(&format!("confidence.rsi.{}", class.name()), "(missing)", "every rough class of design.road_classes needs its road surface index"))?;
+            self.num(&format!("confidence.rsi.{}", class.name()), *v, 0.0, 1000.0, true)?;
+        }
+        Ok(ConfidencePlan { rsi: c.rsi.clone() })
     }
 
     fn modes(&self, m: &RawModes) -> Result<ModesPlan, ConfigError> {

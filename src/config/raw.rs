@@ -17,6 +17,8 @@ pub struct RawConfig {
     pub modes: RawModes,
     pub coupled: RawCoupled,
     pub vehicle: RawVehicle,
+    pub statistics: RawStatistics,
+    pub confidence: RawConfidence,
     /// Values every `[[bridges]]` entry takes unless it gives its own.
     #[serde(default)]
     pub bridge_defaults: RawBridge,
@@ -161,4 +163,20 @@ pub struct RawAxle {
     pub suspension_damping_ns_per_m: f64,
     pub tyre_stiffness_n_per_m: f64,
     pub tyre_damping_ns_per_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawStatistics {
+    pub intervals: u32,
+    pub level: f64,
+    pub fit: crate::stats::FitMethod,
+    pub interval_scheme: crate::stats::Intervals,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawConfidence {
+    /// The road surface index of Eq. (11) per class.
+    pub rsi: BTreeMap<RoadClass, f64>,
 }

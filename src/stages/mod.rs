@@ -2,15 +2,20 @@
 //!
 //! ```text
 //! modes ──┐
-//!         ├─> coupled -> impact -> distribution -> confidence -> figures
+//!         ├─> coupled -> impact -> distribution -> confidence -> figures, report
 //! profiles┘
 //! ```
 
 pub mod cases;
+pub mod confidence;
 pub mod coupled;
 mod declared;
+pub mod distribution;
+pub mod impact;
 pub mod modes;
+pub mod paper;
 pub mod profiles;
+pub mod report;
 
 use crate::config::Plan;
 use crate::pipeline::Pipeline;
@@ -22,10 +27,11 @@ pub fn pipeline() -> Pipeline<Plan> {
         Box::new(modes::Modes),
         Box::new(profiles::Profiles),
         Box::new(coupled::Coupled),
-        Box::new(Declared { id: "impact", deps: &["coupled"] }),
-        Box::new(Declared { id: "distribution", deps: &["impact"] }),
-        Box::new(Declared { id: "confidence", deps: &["impact", "distribution"] }),
+        Box::new(impact::Impact),
+        Box::new(distribution::Distribution),
+        Box::new(confidence::Confidence),
         Box::new(Declared { id: "figures", deps: &["modes", "profiles", "impact", "distribution", "confidence"] }),
+        Box::new(report::Report),
     ])
     .expect("the study's DAG is well formed")
 }

@@ -1,0 +1,124 @@
+//! Stage `distribution`: chi-square tests (Eq. 9, Tables 3 and 4) of the impact factors of the
+//! main bridges per load case and road class against the Normal, log-normal and Extreme-I
+//! distributions, and the Extreme-I fits per bridge group used for the confidence levels of
+//! Table 5 (each short bridge, span < 16.76 m, alone; the others pooled: "1" and "2-5").
+
+use serde_json::{json, Value};
+
+use crate::codes::REFERENCE_SPAN_M;
+use crate::config::Plan;
+use crate::pipeline::{fingerprint, Column, Ctx, Output, Stage, StageError, Table};
+use crate::road::RoadClass;
+use crate::stats::{chi_square, fit, Family};
+
+pub const ID: &str = "distribution";
+
+pub struct Distribution;
+
+/// The bridge groups of Table 5: (label, bridge ids).
+pub fn groups(plan: &Plan) -> Vec<(String, Vec<u32>)> {
+    let span = |id: u32| plan.bridge(id).map_or(0.0, |b| b.span_m);
+    let mut out: Vec<(String, Vec<u32>)> = plan.design.main_bridges.iter().filter(|b| span(**b) < REFERENCE_SPAN_M).map(|b| (b.to_string(), vec![*b])).collect();
+    let long: Vec<u32> = plan.design.main_bridges.iter().copied().filter(|b| span(*b) >= REFERENCE_SPAN_M).collect();
+    if !long.is_empty() {
+        out.push((label(&long), long));
+    }
+    out
+}
+
+/// "2-5" for a run of consecutive ids, "2,4,6" otherwise.
+fn label(ids: &[u32]) -> String {
+    let consecutive = ids.windows(2).all(|w| w[1] == w[0] + 1);
+    match (ids.len(), consecutive) {
+        (1, _) => ids[0].to_string(),
+        (_, true) => format!("{}-{}", ids[0], ids[ids.len() - 1]),
+        _ => ids.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(","),
+    }
+}
+
+/// Impact factors of the given bridges, load case and class.
+pub fn sample(t: &Table, bridges: &[u32], load_case: u8, class: RoadClass) -> Result<Vec<f64>, StageError> {
+    let (b, l, c, im) = (t.i64s("bridge")?, t.i64s("load_case")?, t.strs("road_class")?, t.f64s("im")?);
+    Ok((0..t.height()).filter(|&i| bridges.contains(&(b[i] as u32)) && l[i] == load_case as i64 && c[i] == class.name()).map(|i| im[i]).collect())
+}
+
+impl Stage<Plan> for Distribution {
+    fn id(&self) -> &'static str {
+        ID
+    }
+    fn deps(&self) -> &'static [&'static str] {
+        &["impact"]
+    }
+    fn code(&self) -> String {
+        fingerprint::of(&["src/stats", "src/stages/distribution.rs"])
+    }
+    fn params(&self, plan: &Plan) -> Value {
+        json!({ "statistics": plan.statistics, "design": plan.design, "groups": groups(plan) })
+    }
+
+    fn run(&self, ctx: &Ctx<Plan>) -> Result<Vec<Output>, StageError> {
+        let plan = ctx.plan;
+        let st = &plan.statistics;
+        let t = ctx.table("impact", "impact_factors")?;
+        let classes: Vec<RoadClass> = plan.design.road_classes.iter().copied().filter(|c| *c != RoadClass::Smooth).collect();
+        let mut rows: Vec<(i64, String, String, f64, f64, bool, f64, f64, i64, i64, String)> = Vec::new();
+        for &lc in &plan.design.load_cases {
+            for &class in &classes {
+                let x = sample(&t, &plan.design.main_bridges, lc, class)?;
+                if x.is_empty() {
+                    return Err(StageError::failed(format!("no impact factors for load case {lc}, class {}: is it in design.road_classes and did every main bridge run?", class.name())));
+                }
+                let nonpositive = x.iter().filter(|v| **v <= 0.0).count() as i64;
+                for family in Family::ALL {
+                    let (chi2, thr, pass, a, b, note) = match fit(family, st.fit, &x).and_then(|d| chi_square(&x, &d, st.intervals, st.interval_scheme, st.level).map(|c| (c, d))) {
+                        Ok((c, d)) => (c.chi2, c.threshold, c.chi2 < c.threshold, d.a, d.b, String::new()),
+                        Err(e) => (f64::NAN, crate::stats::chisq::threshold(st.level, st.intervals - 3), false, f64::NAN, f64::NAN, e),
+                    };
+                    rows.push((lc as i64, class.name().into(), family.name().into(), chi2, thr, pass, a, b, x.len() as i64, nonpositive, note));
+                }
+            }
+        }
+        let chi = Table::new()
+            .with("load_case", Column::I64(rows.iter().map(|r| r.0).collect()))
+            .with("road_class", Column::Str(rows.iter().map(|r| r.1.clone()).collect()))
+            .with("distribution", Column::Str(rows.iter().map(|r| r.2.clone()).collect()))
+            .with("chi2", Column::F64(rows.iter().map(|r| r.3).collect()))
+            .with("threshold", Column::F64(rows.iter().map(|r| r.4).collect()))
+            .with("passes", Column::Bool(rows.iter().map(|r| r.5).collect()))
+            .with("param1_name", Column::Str(rows.iter().map(|r| family_of(&r.2).params().0.to_string()).collect()))
+            .with("param1", Column::F64(rows.iter().map(|r| r.6).collect()))
+            .with("param2_name", Column::Str(rows.iter().map(|r| family_of(&r.2).params().1.to_string()).collect()))
+            .with("param2", Column::F64(rows.iter().map(|r| r.7).collect()))
+            .with("n", Column::I64(rows.iter().map(|r| r.8).collect()))
+            .with("nonpositive", Column::I64(rows.iter().map(|r| r.9).collect()))
+            .with("note", Column::Str(rows.iter().map(|r| r.10.clone()).collect()));
+        // Extreme-I fits per Table 5 group.
+        let mut g: (Vec<String>, Vec<i64>, Vec<String>, Vec<f64>, Vec<f64>, Vec<i64>) = Default::default();
+        for (name, ids) in groups(plan) {
+            for &lc in &plan.design.load_cases {
+                for &class in &classes {
+                    let x = sample(&t, &ids, lc, class)?;
+                    let d = fit(Family::ExtremeI, st.fit, &x).map_err(|e| StageError::failed(format!("Extreme-I fit, bridges {name}, load case {lc}, {}: {e}", class.name())))?;
+                    g.0.push(name.clone());
+                    g.1.push(lc as i64);
+                    g.2.push(class.name().into());
+                    g.3.push(d.a);
+                    g.4.push(d.b);
+                    g.5.push(x.len() as i64);
+                }
+            }
+        }
+        let fits = Table::new()
+            .with("bridges", Column::Str(g.0))
+            .with("load_case", Column::I64(g.1))
+            .with("road_class", Column::Str(g.2))
+            .with("u", Column::F64(g.3))
+            .with("beta", Column::F64(g.4))
+            .with("n", Column::I64(g.5));
+        Ok(vec![Output::table("chi_square", &chi, Some("chi_square.parquet"))?, Output::table("gumbel_fits", &fits, Some("gumbel_fits.parquet"))?])
+    }
+}
+
+fn family_of(name: &str) -> Family {
+    Family::ALL.into_iter().find(|f| f.name() == name).expect("written above")
+}

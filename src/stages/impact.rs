@@ -1,0 +1,124 @@
+//! Stage `impact`: impact factors (Eq. 8) at the governing girder, their means per case, and
+//! the static deflections of every girder (Figs. 6 and 9).
+//!
+//! The governing girder of a bridge and load case is the one with the largest static mid-span
+//! deflection in the model's own results (paper §5: "the girder carrying the largest amount of
+//! load"); `static.parquet` says which it is and which the paper found.
+
+use std::collections::BTreeMap;
+
+use serde_json::{json, Value};
+
+use crate::config::Plan;
+use crate::pipeline::{fingerprint, Column, Ctx, Output, Stage, StageError, Table};
+
+pub const ID: &str = "impact";
+
+pub struct Impact;
+
+/// The paper's governing girders (Section 5.1-5.2), from data/paper.toml.
+pub fn paper_girder(bridge: u32, load_case: u8) -> Option<i64> {
+    let p = super::paper::published();
+    let t = if load_case == 1 { &p.governing_girder.load_case_1 } else { &p.governing_girder.load_case_2 };
+    t.get(&bridge.to_string()).copied()
+}
+
+impl Stage<Plan> for Impact {
+    fn id(&self) -> &'static str {
+        ID
+    }
+    fn deps(&self) -> &'static [&'static str] {
+        &["coupled"]
+    }
+    fn code(&self) -> String {
+        fingerprint::of(&["src/stages/impact.rs", "src/stages/paper.rs"])
+    }
+    fn params(&self, plan: &Plan) -> Value {
+        json!({ "design": plan.design, "paper": super::paper::TEXT })
+    }
+
+    fn run(&self, ctx: &Ctx<Plan>) -> Result<Vec<Output>, StageError> {
+        let t = ctx.table("coupled", "coupled")?;
+        let (bridge, lc, speed, class, rep, girder) = (t.i64s("bridge")?, t.i64s("load_case")?, t.f64s("speed_kmh")?, t.strs("road_class")?, t.i64s("replicate")?, t.i64s("girder")?);
+        let (rd, rs) = (t.f64s("rd_m")?, t.f64s("rs_m")?);
+        // Static deflection per (bridge, load case, girder): the same in every case.
+        let mut stat: BTreeMap<(i64, i64, i64), f64> = BTreeMap::new();
+        for i in 0..t.height() {
+            stat.entry((bridge[i], lc[i], girder[i])).or_insert(rs[i]);
+        }
+        let mut governing: BTreeMap<(i64, i64), (i64, f64)> = BTreeMap::new();
+        for (&(b, l, g), &v) in &stat {
+            let e = governing.entry((b, l)).or_insert((g, v));
+            if v > e.1 {
+                *e = (g, v);
+            }
+        }
+        let static_t = Table::new()
+            .with("bridge", Column::I64(stat.keys().map(|k| k.0).collect()))
+            .with("load_case", Column::I64(stat.keys().map(|k| k.1).collect()))
+            .with("girder", Column::I64(stat.keys().map(|k| k.2).collect()))
+            .with("rs_m", Column::F64(stat.values().copied().collect()))
+            .with("governing", Column::Bool(stat.keys().map(|k| governing[&(k.0, k.1)].0 == k.2).collect()))
+            .with("paper_girder", Column::I64(stat.keys().map(|k| paper_girder(k.0 as u32, k.1 as u8).unwrap_or(0)).collect()));
+        // Impact factors at the governing girder, Eq. (8): IM = (R_d - R_s) / R_s.
+        let rows: Vec<usize> = (0..t.height()).filter(|&i| governing[&(bridge[i], lc[i])].0 == girder[i]).collect();
+        let im: Vec<f64> = rows.iter().map(|&i| (rd[i] - rs[i]) / rs[i]).collect();
+        let pick_i = |v: &[i64]| Column::I64(rows.iter().map(|&i| v[i]).collect());
+        let pick_f = |v: &[f64]| Column::F64(rows.iter().map(|&i| v[i]).collect());
+        let im_t = Table::new()
+            .with("bridge", pick_i(bridge))
+            .with("load_case", pick_i(lc))
+            .with("speed_kmh", pick_f(speed))
+            .with("road_class", Column::Str(rows.iter().map(|&i| class[i].clone()).collect()))
+            .with("replicate", pick_i(rep))
+            .with("girder", pick_i(girder))
+            .with("rd_m", pick_f(rd))
+            .with("rs_m", pick_f(rs))
+            .with("im", Column::F64(im.clone()));
+        Ok(vec![
+            Output::table("static", &static_t, Some("static.parquet"))?,
+            Output::table("impact_factors", &im_t, Some("impact_factors.parquet"))?,
+            Output::table("im_means", &means(&im_t)?, Some("im_means.parquet"))?,
+        ])
+    }
+
+    fn summary(&self, outputs: &[crate::pipeline::runner::Artifact]) -> Vec<String> {
+        let Some(a) = outputs.iter().find(|a| a.record.name == "static") else { return Vec::new() };
+        let Ok(t) = Table::from_parquet(&a.bytes) else { return Vec::new() };
+        let (Ok(b), Ok(l), Ok(g), Ok(gov), Ok(p)) = (t.i64s("bridge"), t.i64s("load_case"), t.i64s("girder"), t.bools("governing"), t.i64s("paper_girder")) else { return Vec::new() };
+        (0..t.height())
+            .filter(|&i| gov[i])
+            .map(|i| {
+                let paper = if p[i] == 0 { "the paper does not say".to_string() } else if p[i] == g[i] { format!("paper: {} (agrees)", p[i]) } else { format!("paper: {} (DIFFERS)", p[i]) };
+                format!("bridge {}, load case {}: governing girder {} ({paper})", b[i], l[i], g[i])
+            })
+            .collect()
+    }
+}
+
+/// Mean, standard deviation (n - 1), count and coefficient of variation of the mean per
+/// (bridge, load case, speed, class): the paper's check that 20 runs suffice (COV < 10 %).
+fn means(t: &Table) -> Result<Table, StageError> {
+    let (b, l, s, c, im) = (t.i64s("bridge")?, t.i64s("load_case")?, t.f64s("speed_kmh")?, t.strs("road_class")?, t.f64s("im")?);
+    let mut groups: Vec<((i64, i64, f64, String), Vec<f64>)> = Vec::new();
+    for i in 0..t.height() {
+        let k = (b[i], l[i], s[i], c[i].clone());
+        match groups.last_mut() {
+            Some((gk, v)) if *gk == k => v.push(im[i]),
+            _ => groups.push((k, vec![im[i]])),
+        }
+    }
+    let stat = |v: &[f64]| crate::stats::dist::moments(v);
+    Ok(Table::new()
+        .with("bridge", Column::I64(groups.iter().map(|g| g.0 .0).collect()))
+        .with("load_case", Column::I64(groups.iter().map(|g| g.0 .1).collect()))
+        .with("speed_kmh", Column::F64(groups.iter().map(|g| g.0 .2).collect()))
+        .with("road_class", Column::Str(groups.iter().map(|g| g.0 .3.clone()).collect()))
+        .with("mean", Column::F64(groups.iter().map(|g| stat(&g.1).0).collect()))
+        .with("sd", Column::F64(groups.iter().map(|g| stat(&g.1).1).collect()))
+        .with("count", Column::I64(groups.iter().map(|g| g.1.len() as i64).collect()))
+        .with("cov_of_mean", Column::F64(groups.iter().map(|g| {
+            let (m, sd) = stat(&g.1);
+            sd / (g.1.len() as f64).sqrt() / m
+        }).collect())))
+}

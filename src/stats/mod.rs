@@ -1,0 +1,8 @@
+//! Statistics of the impact factors (paper Section 5): fitted distributions and the
+//! chi-square goodness-of-fit test of Eq. (9).
+
+pub mod chisq;
+pub mod dist;
+
+pub use chisq::{chi_square, ChiSquare, Intervals};
+pub use dist::{fit, Dist, Family, FitMethod};
