@@ -36,6 +36,7 @@ damping_ratio = 0.02                    # [choice] eta of every mode
 free_vibration_periods = 1.0            # [choice] run on for one period of the first mode after the last axle leaves
 static_correction = true                # [choice] add the truncated modes' static response (mode acceleration)
 lane_centres_m = [1.83, -1.83]          # [inferred] two 3.66 m lanes centred on the deck; lane 1 (girder 4/5 side) is Load Case I
+history_case = "b1-lc1-v30-good-r1"      # the crossing kept whole: results/crossing_sample.parquet
 
 # The HS20-44 truck [paper] Table 2, 3D, 11 DOF; geometry [inferred] PARAMETERS.md: tractor CG at
 # x = 0, front axle at +L1, drive axle at -L2, fifth wheel at -L5, trailer CG at -(L5 + L6), rear
@@ -100,6 +101,10 @@ interval_scheme = "equal-width"         # [choice] between the sample's min and 
 
 [confidence]
 rsi = { very_good = 0.7, good = 1.0, average = 1.5, poor = 3.0, very_poor = 6.0 }
+[figures]
+mode_shapes_bridge = 1
+modes_shown = 4
+
 [bridge_defaults]
 girders = 5
 girder_spacing_m = 2.13
@@ -173,15 +178,16 @@ fn results(d: &Dir) -> Vec<(String, Vec<u8>)> {
 }
 
 #[test]
-fn run_all_stops_at_unimplemented_stages_and_a_second_run_is_fresh() {
+fn run_all_completes_and_a_second_run_is_fresh() {
     let d = Dir::new(SMALL);
     let o = d.run(&["run", "all"]);
-    assert_eq!(o.code(), 1, "{}", o.all());
-    assert!(o.stdout().contains("profiles      computed"), "{}", o.all());
-    assert!(o.stderr().contains("stage figures: not implemented yet"), "{}", o.all());
-    assert!(o.stdout().contains("coupled       computed"), "{}", o.all());
+    assert_eq!(o.code(), 0, "{}", o.all());
+    for stage in ["modes", "profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"] {
+        assert!(o.stdout().contains(&format!("{stage:<13} computed")), "{stage}: {}", o.all());
+    }
     let o = d.run(&["run", "all"]);
-    assert!(o.stdout().contains("profiles      fresh"), "{}", o.all());
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert_eq!(o.stdout().lines().filter(|l| l.ends_with(" fresh")).count(), 8, "{}", o.all());
     let o = d.run(&["run", "profiles"]);
     assert_eq!(o.code(), 0, "{}", o.all());
     assert_eq!(o.stdout().trim(), "profiles      fresh");
@@ -211,7 +217,7 @@ fn a_changed_parameter_is_named_by_status_and_explain() {
     let o = d.run(&["status"]);
     assert!(o.stdout().contains("profiles      stale: parameter road.bands: 200 -> 100"), "{}", o.all());
     assert!(o.stdout().contains("modes         missing (never run)"), "{}", o.all());
-    assert!(o.stdout().contains("figures       not implemented yet"), "{}", o.all());
+    assert!(o.stdout().contains("coupled       waiting for modes"), "{}", o.all());
     let o = d.run(&["explain", "profiles"]);
     assert!(o.stdout().contains("- parameter road.bands: 200 -> 100"), "{}", o.all());
     let o = d.run(&["why", "profiles"]);
@@ -292,7 +298,7 @@ fn diff_names_parameters_stages_and_rows() {
     assert!(out.contains("road.phi_n0_m3.good: 4e-6 -> "), "{}", o.all());
     assert!(out.contains("profiles      differs: parameter road.convention"), "{}", o.all());
     assert!(out.contains("modes         same key: computed once, shared"), "{}", o.all());
-    assert!(out.contains("figures       A not implemented yet"), "{}", o.all());
+    assert!(out.contains("coupled       differs: ") && out.contains("upstream artifact profiles/specs changed"), "{}", o.all());
     assert!(out.contains("profiles_stats.parquet: 2 of 2 rows differ"), "{}", o.all());
     assert!(out.contains("road_class=good profiles=4: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
     // The same config on both sides shares everything.
@@ -489,4 +495,28 @@ fn verify_compares_with_the_paper_and_exact_checks_hold() {
     let o = d.run(&["verify"]);
     assert_eq!(o.code(), 1, "{}", o.all());
     assert!(o.stdout().contains("FAIL     Eq. 11 proposed IM, bridges 1, very_poor"), "{}", o.all());
+}
+
+#[test]
+fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
+    let (a, b) = (Dir::new(SMALL), Dir::new(SMALL));
+    assert_eq!(a.run(&["run", "figures"]).code(), 0);
+    assert_eq!(b.run(&["--jobs", "1", "run", "figures"]).code(), 0);
+    let want = [
+        ("fig06_static_lc1.png", (900, 520)),
+        ("fig07_im_speed_lc1.png", (560, 380)),
+        ("fig08_histograms_lc1.png", (1120, 380)),
+        ("fig12_im_parameters.png", (1680, 420)),
+        ("mode_shapes.png", (1280, 660)),
+        ("profiles_sample.png", (1000, 450)),
+        ("crossing_sample.png", (1000, 450)),
+    ];
+    for (f, size) in want {
+        let bytes = a.read(&format!("figures/{f}"));
+        let (w, h, ink) = repro::plot::inspect(&bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert_eq!((w, h), size, "{f}");
+        assert!(ink > 0.01, "{f} is blank: {ink}");
+        assert_eq!(bytes, b.read(&format!("figures/{f}")), "{f} differs between runs");
+    }
+    assert!(!a.path().join("figures/fig09_static_lc2.png").exists(), "no Load Case II in this design");
 }

@@ -15,7 +15,7 @@ use serde_json::json;
 
 use crate::config::Plan;
 use crate::coupled::{crossing, Crossing, History, ModalBridge};
-use crate::pipeline::{Column, Mode, Store, Table, Walk};
+use crate::pipeline::{Mode, Store, Table, Walk};
 use crate::plot::{self, Chart, Series, COLORS};
 use crate::road::{Profile, ProfileSpec, Psd, RoadClass};
 use crate::stages::cases::Crossing as Case;
@@ -168,7 +168,7 @@ pub fn simulate(plan: &Plan, cfg: &Path, store: &Store, case_path: &Path, out: &
     let g = (0..res.rs_m.len()).max_by(|&a, &b| res.rs_m[a].total_cmp(&res.rs_m[b])).unwrap_or(0);
     let h = res.history.as_ref().expect("history was recorded");
     std::fs::create_dir_all(out)?;
-    let parquet = history_table(h).to_parquet()?;
+    let parquet = crate::stages::coupled::history_table(h).to_parquet()?;
     crate::pipeline::store::write_atomic(&out.join("history.parquet"), &parquet)?;
     let png = plot::png(&[history_chart(h, g, &label, speed_kmh, r.road_class)], 1, (900, 420)).map_err(anyhow::Error::msg)?;
     crate::pipeline::store::write_atomic(&out.join("deflection.png"), &png)?;
@@ -191,18 +191,6 @@ fn spec_of_any(plan: &Plan, c: &Case, span_m: f64) -> ProfileSpec {
     let phi = r.phi_n0_m3.get(&c.class).copied().or_else(|| r.convention.map(|conv| conv.phi_n0(c.class))).unwrap_or(0.0);
     let x0 = crate::config::profile_x0_m(r);
     ProfileSpec { psd: Psd { phi_n0: phi, n1: r.n1_cycle_per_m, n2: r.n2_cycle_per_m, bands: r.bands }, x0_m: x0, spacing_m: r.spacing_m, points: crate::config::profile_points(r, span_m) }
-}
-
-fn history_table(h: &History) -> Table {
-    let mut t = Table::new().with("t_s", Column::F64(h.t_s.clone())).with("x_front_m", Column::F64(h.x_front_m.clone()));
-    for (k, d) in h.deflection_m.iter().enumerate() {
-        t = t.with(&format!("deflection_g{}_m", k + 1), Column::F64(d.clone()));
-        t = t.with(&format!("static_g{}_m", k + 1), Column::F64(h.static_m[k].clone()));
-    }
-    for (i, p) in h.tyre_force_n.iter().enumerate() {
-        t = t.with(&format!("tyre_c{}_n", i + 1), Column::F64(p.clone()));
-    }
-    t
 }
 
 pub fn history_chart(h: &History, g: usize, label: &str, speed_kmh: f64, class: RoadClass) -> Chart {

@@ -5,5 +5,5 @@ mod plan;
 mod raw;
 
 pub use error::ConfigError;
-pub use plan::{profile_points, profile_x0_m, Bridge, ConfidencePlan, CoupledPlan, Design, ModesPlan, Plan, RoadPlan, StatisticsPlan, VehiclePlan};
+pub use plan::{profile_points, profile_x0_m, Bridge, ConfidencePlan, CoupledPlan, Design, FiguresPlan, ModesPlan, Plan, RoadPlan, StatisticsPlan, VehiclePlan};
 pub use raw::RawConfig;

@@ -22,6 +22,7 @@ pub struct Plan {
     pub vehicle: VehiclePlan,
     pub statistics: StatisticsPlan,
     pub confidence: ConfidencePlan,
+    pub figures: FiguresPlan,
     pub bridges: Vec<Bridge>,
 }
 
@@ -45,6 +46,13 @@ pub struct CoupledPlan {
     pub free_vibration_periods: f64,
     pub static_correction: bool,
     pub lane_centres_m: Vec<f64>,
+    pub history_case: String,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FiguresPlan {
+    pub mode_shapes_bridge: u32,
+    pub modes_shown: usize,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -272,7 +280,20 @@ impl Checker {
         }
         let statistics = self.statistics(&raw.statistics)?;
         let confidence = self.confidence(&raw.confidence, &design.road_classes)?;
-        Ok(Plan { seed: raw.seed, design, road, modes, coupled, vehicle, statistics, confidence, bridges })
+        let f = &raw.figures;
+        if !design.bridges().contains(&f.mode_shapes_bridge) {
+            return Err(self.err("figures.mode_shapes_bridge", f.mode_shapes_bridge, "must be a bridge of the design (design.main_bridges or validation_bridges)"));
+        }
+        if !(1..=12).contains(&f.modes_shown) {
+            return Err(self.err("figures.modes_shown", f.modes_shown, "must be an integer in [1, 12]"));
+        }
+        let figures = FiguresPlan { mode_shapes_bridge: f.mode_shapes_bridge, modes_shown: f.modes_shown as usize };
+        let plan = Plan { seed: raw.seed, design, road, modes, coupled, vehicle, statistics, confidence, figures, bridges };
+        if !crate::stages::cases::crossings(&plan).iter().any(|c| c.id() == plan.coupled.history_case) {
+            let first = crate::stages::cases::crossings(&plan).first().map(|c| c.id()).unwrap_or_default();
+            return Err(self.err("coupled.history_case", format!("{:?}", plan.coupled.history_case), &format!("must be the id of a crossing of the design, like {first:?} (b<bridge>-lc<load case>-v<speed>-<class>-r<replicate>)")));
+        }
+        Ok(plan)
     }
 
     fn coupled(&self, c: &RawCoupled, load_cases: &[u8]) -> Result<CoupledPlan, ConfigError> {
@@ -289,6 +310,7 @@ impl Checker {
             free_vibration_periods: self.num("coupled.free_vibration_periods", c.free_vibration_periods, 0.0, 100.0, false)?,
             static_correction: c.static_correction,
             lane_centres_m: c.lane_centres_m.clone(),
+            history_case: c.history_case.clone(),
         })
     }
 

@@ -19,6 +19,7 @@ pub struct RawConfig {
     pub vehicle: RawVehicle,
     pub statistics: RawStatistics,
     pub confidence: RawConfidence,
+    pub figures: RawFigures,
     /// Values every `[[bridges]]` entry takes unless it gives its own.
     #[serde(default)]
     pub bridge_defaults: RawBridge,
@@ -120,6 +121,8 @@ pub struct RawCoupled {
     pub static_correction: bool,
     /// Lane centre lines across the deck: lane 1 (Load Case I), lane 2 (with lane 1: Load Case II).
     pub lane_centres_m: Vec<f64>,
+    /// The crossing whose whole history is kept (results/crossing_sample.parquet), by case id.
+    pub history_case: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -179,4 +182,12 @@ pub struct RawStatistics {
 pub struct RawConfidence {
     /// The road surface index of Eq. (11) per class.
     pub rsi: BTreeMap<RoadClass, f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFigures {
+    /// The bridge whose first mode shapes are drawn.
+    pub mode_shapes_bridge: u32,
+    pub modes_shown: u32,
 }

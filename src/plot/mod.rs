@@ -74,11 +74,21 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
     /// Category names for an x axis of integer positions 0, 1, ...
     pub x_categories: Option<Vec<String>>,
+    /// Filled cells (x0, x1, y0, y1, value) coloured blue (negative) to red (positive) by
+    /// value / max |value|: a field on a grid, e.g. a mode shape on the deck.
+    pub cells: Vec<(f64, f64, f64, f64, f64)>,
+}
+
+/// Diverging colour for v in [-1, 1].
+pub fn diverging(v: f64) -> RGBColor {
+    let v = v.clamp(-1.0, 1.0);
+    let (r, g, b) = if v >= 0.0 { (1.0, 1.0 - v, 1.0 - v) } else { (1.0 + v, 1.0 + v, 1.0) };
+    RGBColor((r * 255.0) as u8, (g * 255.0 * 0.9 + 20.0 * (1.0 - v.abs())) as u8, (b * 255.0) as u8)
 }
 
 fn extent(c: &Chart) -> ((f64, f64), (f64, f64)) {
-    let xs = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).chain(c.bars.iter().flat_map(|b| b.bins.iter().flat_map(|b| [b.0, b.1])));
-    let ys = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).chain(c.bars.iter().flat_map(|b| b.bins.iter().map(|b| b.2))).chain([0.0]);
+    let xs = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).chain(c.bars.iter().flat_map(|b| b.bins.iter().flat_map(|b| [b.0, b.1]))).chain(c.cells.iter().flat_map(|q| [q.0, q.1]));
+    let ys = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).chain(c.bars.iter().flat_map(|b| b.bins.iter().map(|b| b.2))).chain(c.cells.iter().flat_map(|q| [q.2, q.3])).chain(if c.cells.is_empty() { Some(0.0) } else { None });
     let mm = |it: &mut dyn Iterator<Item = f64>| it.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     let (mut x, mut y) = (mm(&mut xs.into_iter()), mm(&mut ys.into_iter()));
     if !x.0.is_finite() {
@@ -90,7 +100,7 @@ fn extent(c: &Chart) -> ((f64, f64), (f64, f64)) {
     if !y.0.is_finite() || y.0 == y.1 {
         y = (y.0.min(0.0), y.1.max(1.0));
     }
-    let pad = 0.05 * (y.1 - y.0);
+    let pad = if c.cells.is_empty() { 0.05 * (y.1 - y.0) } else { 0.0 };
     (c.x_range.unwrap_or(x), c.y_range.unwrap_or((y.0 - if y.0 < 0.0 { pad } else { 0.0 }, y.1 + pad)))
 }
 
@@ -118,6 +128,8 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &
         mesh.x_labels(c.x_categories.as_ref().map_or(5, |n| n.len() * 2 + 1)).x_label_formatter(&fmt);
     }
     mesh.draw().map_err(|x| e(&x))?;
+    let vmax = c.cells.iter().fold(0.0f64, |m, q| m.max(q.4.abs())).max(1e-300);
+    chart.draw_series(c.cells.iter().map(|&(x0, x1, y0, y1, v)| Rectangle::new([(x0, y0), (x1, y1)], diverging(v / vmax).filled()))).map_err(|x| e(&x))?;
     for b in &c.bars {
         let color = b.color;
         chart
@@ -155,7 +167,7 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &
 /// Charts laid out in a grid of `cols` columns, each `cell` pixels; PNG bytes.
 pub fn png(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Vec<u8>, String> {
     init();
-    let cols = cols.max(1);
+    let cols = cols.clamp(1, charts.len().max(1));
     let rows = charts.len().div_ceil(cols).max(1);
     let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);
     let mut rgb = vec![255u8; (w * h * 3) as usize];
@@ -173,6 +185,8 @@ pub fn png(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Vec<u8>, S
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Best);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
         let mut wr = enc.write_header().map_err(|e| e.to_string())?;
         wr.write_image_data(&rgb).map_err(|e| e.to_string())?;
     }

@@ -21,7 +21,7 @@ use super::profiles::profile_of;
 use crate::bridge::field::DeckField;
 use crate::bridge::model::Mesh;
 use crate::config::Plan;
-use crate::coupled::{crossing, Crossing, ModalBridge};
+use crate::coupled::{crossing, Crossing, History, ModalBridge};
 use crate::pipeline::{fingerprint, CaseSpec, Column, Ctx, Output, Stage, StageError, Table};
 use crate::road::{ProfileSpec, Psd};
 use crate::vehicle::VehicleModel;
@@ -180,8 +180,41 @@ impl Stage<Plan> for Coupled {
             let (mb, _) = &bridges[&(c.bridge, c.load_case)];
             run_case(plan, mb, &truck, c, &profile)
         })?;
-        Ok(vec![Output::table("coupled", &table(&cases, &results), Some("coupled.parquet"))?])
+        // The whole history of one crossing, for figures and users.
+        let hi = cases.iter().position(|c| c.id() == plan.coupled.history_case).ok_or_else(|| StageError::failed("coupled.history_case is not a case of the design"))?;
+        let hc = &cases[hi];
+        let (spec, seed) = &profiles[hi];
+        let profile = profile_of(spec, *seed, &case_specs[hi].id);
+        let history = history_of(plan, &bridges[&(hc.bridge, hc.load_case)].0, &truck, hc, &profile)?;
+        Ok(vec![
+            Output::table("coupled", &table(&cases, &results), Some("coupled.parquet"))?,
+            Output::table("history", &history_table(&history), Some("crossing_sample.parquet"))?,
+        ])
     }
+}
+
+/// One crossing with its whole history recorded.
+pub fn history_of(plan: &Plan, mb: &ModalBridge, truck: &VehicleModel, c: &Case, profile: &crate::road::Profile) -> Result<History, StageError> {
+    let speed = c.speed_kmh / 3.6;
+    let f1 = mb.omega[0] / (2.0 * std::f64::consts::PI);
+    let vehicles: Vec<(&VehicleModel, f64)> = lanes(plan, c.load_case).into_iter().map(|y| (truck, y)).collect();
+    let cr = Crossing { bridge: mb, vehicles, profile: Some(profile), speed_m_s: speed, approach_m: plan.road.approach_m, free_vibration_s: plan.coupled.free_vibration_periods / f1, dt_s: plan.coupled.dt_s, static_correction: plan.coupled.static_correction, record_history: true };
+    let r = crossing(&cr).map_err(|e| StageError::failed(format!("history case {}: {e}", c.id())))?;
+    Ok(r.history.expect("recorded"))
+}
+
+/// A crossing's history as a table: time, front axle position, per girder the dynamic and
+/// static mid-span deflection (downward), per contact the tyre force.
+pub fn history_table(h: &History) -> Table {
+    let mut t = Table::new().with("t_s", Column::F64(h.t_s.clone())).with("x_front_m", Column::F64(h.x_front_m.clone()));
+    for (k, d) in h.deflection_m.iter().enumerate() {
+        t = t.with(&format!("deflection_g{}_m", k + 1), Column::F64(d.clone()));
+        t = t.with(&format!("static_g{}_m", k + 1), Column::F64(h.static_m[k].clone()));
+    }
+    for (i, p) in h.tyre_force_n.iter().enumerate() {
+        t = t.with(&format!("tyre_c{}_n", i + 1), Column::F64(p.clone()));
+    }
+    t
 }
 
 /// One crossing of the study.

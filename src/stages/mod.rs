@@ -9,8 +9,8 @@
 pub mod cases;
 pub mod confidence;
 pub mod coupled;
-mod declared;
 pub mod distribution;
+pub mod figures;
 pub mod impact;
 pub mod modes;
 pub mod paper;
@@ -19,7 +19,6 @@ pub mod report;
 
 use crate::config::Plan;
 use crate::pipeline::Pipeline;
-use declared::Declared;
 
 /// The study's pipeline, in dependency order.
 pub fn pipeline() -> Pipeline<Plan> {
@@ -30,7 +29,7 @@ pub fn pipeline() -> Pipeline<Plan> {
         Box::new(impact::Impact),
         Box::new(distribution::Distribution),
         Box::new(confidence::Confidence),
-        Box::new(Declared { id: "figures", deps: &["modes", "profiles", "impact", "distribution", "confidence"] }),
+        Box::new(figures::Figures),
         Box::new(report::Report),
     ])
     .expect("the study's DAG is well formed")

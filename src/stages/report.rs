@@ -239,7 +239,7 @@ pub const FIGURES: [(&str, &str); 10] = [
     ("fig10_im_speed_lc2.png", "Fig. 10, mean IM against speed, Load Case II"),
     ("fig11_histograms_lc2.png", "Fig. 11, IM histograms and Extreme-I fits, Load Case II"),
     ("fig12_im_parameters.png", "Fig. 12, mean IM against span, speed and road class"),
-    ("modes_bridge2.png", "the first mode shapes of bridge 2"),
+    ("mode_shapes.png", "the first mode shapes of the bridge named by figures.mode_shapes_bridge"),
     ("profiles_sample.png", "a sample road profile per class"),
     ("crossing_sample.png", "one crossing's mid-span deflection, dynamic and static"),
 ];
