@@ -82,11 +82,20 @@ pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_ro
     Ok(if failed { 1 } else { 0 })
 }
 
-/// Rows are matched by their leading non-float columns (and, among rows with equal leading
-/// values, by order); every other column is compared value by value.
+/// The key columns of each results table (the leading columns that name a row); a table not
+/// listed here is keyed by its leading non-float columns.
+const KEYS: [(&str, usize); 16] = [
+    ("modes.parquet", 2), ("modes_f1.parquet", 1), ("profiles_sample.parquet", 2), ("profiles_stats.parquet", 1),
+    ("coupled.parquet", 6), ("crossing_sample.parquet", 0), ("static.parquet", 3), ("impact_factors.parquet", 5),
+    ("im_means.parquet", 4), ("chi_square.parquet", 3), ("gumbel_fits.parquet", 3), ("confidence.parquet", 2),
+    ("exceedance.parquet", 3), ("codes.parquet", 1), ("verification.parquet", 1), ("verification", 1),
+];
+
+/// Rows are matched by their key columns (and, among rows with equal keys, by order); every
+/// other column is compared value by value.
 fn compare(name: &str, a: &Table, b: &Table, max_rows: usize) {
     let lead = |t: &Table| t.columns.iter().take_while(|(_, c)| !matches!(c, Column::F64(_))).count();
-    let nk = lead(a).min(lead(b));
+    let nk = KEYS.iter().find(|(n, _)| *n == name).map_or(lead(a).min(lead(b)), |(_, k)| *k).min(a.columns.len()).min(b.columns.len());
     let key = |t: &Table, i: usize| -> String {
         t.columns[..nk].iter().map(|(n, c)| format!("{n}={}", c.cell(i))).collect::<Vec<_>>().join(" ")
     };
@@ -130,7 +139,8 @@ fn compare(name: &str, a: &Table, b: &Table, max_rows: usize) {
         }
         if !cells.is_empty() {
             differing += 1;
-            lines.push(format!("    {k}: {}", cells.join(", ")));
+            let label = if k.is_empty() { format!("row {}", n + 1) } else { k.clone() };
+            lines.push(format!("    {label}: {}", cells.join(", ")));
         }
     }
     for (k, _) in ib.keys().filter(|k| !ia.contains_key(*k)) {

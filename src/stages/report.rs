@@ -108,10 +108,22 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, ims: &Table, chi: &Table, c
         Ok(v.iter().sum::<f64>() / v.len() as f64)
     };
     let s = &p.statements;
-    let vp = mean(&[1], "very_poor")?;
-    add("mean IM, load case I, very poor, above".into(), "Section 5.1, p. 24", "statistical", s.lc1_mean_very_poor_above, vp, "ours above the paper's bound".into(), vp > s.lc1_mean_very_poor_above);
-    let vg = mean(&[1], "very_good")?;
-    add("mean IM, load case I, very good, below".into(), "Section 5.1, p. 24", "statistical", s.lc1_mean_very_good_below, vg, "ours below the paper's bound".into(), vg < s.lc1_mean_very_good_below);
+    // "the average impact factor varying from greater than 1.0 when very poor to less than 0.15
+    // when very good" (Load Case I): the per-case averages of Fig. 7 (20 replicates each).
+    let case_means = |class: &str| -> Result<Vec<f64>, StageError> {
+        let (b, l, sp, c, im) = (ims.i64s("bridge")?, ims.i64s("load_case")?, ims.f64s("speed_kmh")?, ims.strs("road_class")?, ims.f64s("im")?);
+        let mut groups: std::collections::BTreeMap<(i64, u64), (f64, usize)> = Default::default();
+        for i in (0..ims.height()).filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32)) && l[i] == 1 && c[i] == class) {
+            let e = groups.entry((b[i], sp[i].to_bits())).or_insert((0.0, 0));
+            e.0 += im[i];
+            e.1 += 1;
+        }
+        Ok(groups.values().map(|(s, n)| s / *n as f64).collect())
+    };
+    let vp = case_means("very_poor")?.into_iter().fold(f64::NEG_INFINITY, f64::max);
+    add("largest case-mean IM, load case I, very poor, above".into(), "Section 5.1, p. 24 (Fig. 7)", "statistical", s.lc1_mean_very_poor_above, vp, "ours above the paper's bound".into(), vp > s.lc1_mean_very_poor_above);
+    let vg = case_means("very_good")?.into_iter().fold(f64::NEG_INFINITY, f64::max);
+    add("largest case-mean IM, load case I, very good, below".into(), "Section 5.1, p. 24 (Fig. 7)", "statistical", s.lc1_mean_very_good_below, vg, "ours below the paper's bound".into(), vg < s.lc1_mean_very_good_below);
     for c in &s.below_aashto {
         let m = mean(&[1, 2], c)?;
         add(format!("mean IM (both load cases), {c}, below AASHTO LRFD"), "Section 6, Fig. 12, p. 27", "statistical", 0.33, m, "ours below 0.33".into(), m < 0.33);
