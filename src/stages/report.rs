@@ -124,6 +124,20 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, ims: &Table, chi: &Table, c
     add("largest case-mean IM, load case I, very poor, above".into(), "Section 5.1, p. 24 (Fig. 7)", "statistical", s.lc1_mean_very_poor_above, vp, "ours above the paper's bound".into(), vp > s.lc1_mean_very_poor_above);
     let vg = case_means("very_good")?.into_iter().fold(f64::NEG_INFINITY, f64::max);
     add("largest case-mean IM, load case I, very good, below".into(), "Section 5.1, p. 24 (Fig. 7)", "statistical", s.lc1_mean_very_good_below, vg, "ours below the paper's bound".into(), vg < s.lc1_mean_very_good_below);
+    // Section 5: "the COV of the mean estimate ... was calculated to be less than 10%" (20 runs).
+    {
+        let (b, l, sp, c, im) = (ims.i64s("bridge")?, ims.i64s("load_case")?, ims.f64s("speed_kmh")?, ims.strs("road_class")?, ims.f64s("im")?);
+        let mut groups: std::collections::BTreeMap<(i64, i64, u64, String), Vec<f64>> = Default::default();
+        for i in (0..ims.height()).filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32))) {
+            groups.entry((b[i], l[i], sp[i].to_bits(), c[i].clone())).or_default().push(im[i]);
+        }
+        let below = groups.values().filter(|v| {
+            let (m, sd) = crate::stats::dist::moments(v);
+            sd / (v.len() as f64).sqrt() / m < 0.10
+        }).count();
+        let frac = below as f64 / groups.len().max(1) as f64;
+        add("fraction of cases whose mean IM has a COV below 10 %".into(), "Section 5, p. 24", "statistical", 1.0, frac, "at least 0.9".into(), frac >= 0.9);
+    }
     for c in &s.below_aashto {
         let m = mean(&[1, 2], c)?;
         add(format!("mean IM (both load cases), {c}, below AASHTO LRFD"), "Section 6, Fig. 12, p. 27", "statistical", 0.33, m, "ours below 0.33".into(), m < 0.33);
