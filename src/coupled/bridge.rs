@@ -52,15 +52,13 @@ impl HermiteLine {
     }
 }
 
-impl Line for HermiteLine {
-    fn fields(&self) -> usize {
-        self.fields
-    }
+impl HermiteLine {
+    /// The Hermite weights (value, slope) at x and the element's four coefficient runs.
     #[inline]
-    fn eval(&self, x: f64, f: &mut [f64], df: &mut [f64]) -> bool {
+    fn block(&self, x: f64) -> Option<([f64; 4], [f64; 4], [&[f64]; 4])> {
         let t = (x - self.x0) / self.dx;
         if !(0.0..=self.elements as f64).contains(&t) {
-            return false;
+            return None;
         }
         let e = (t.floor() as usize).min(self.elements - 1);
         let (v, d) = hermite(t - e as f64, self.dx);
@@ -69,7 +67,18 @@ impl Line for HermiteLine {
         let (c0, rest) = block.split_at(n);
         let (c1, rest) = rest.split_at(n);
         let (c2, c3) = rest.split_at(n);
-        for i in 0..n {
+        Some((v, d, [c0, c1, c2, c3]))
+    }
+}
+
+impl Line for HermiteLine {
+    fn fields(&self) -> usize {
+        self.fields
+    }
+    #[inline]
+    fn eval(&self, x: f64, f: &mut [f64], df: &mut [f64]) -> bool {
+        let Some((v, d, [c0, c1, c2, c3])) = self.block(x) else { return false };
+        for i in 0..self.fields {
             f[i] = v[0] * c0[i] + v[1] * c1[i] + v[2] * c2[i] + v[3] * c3[i];
             df[i] = d[0] * c0[i] + d[1] * c1[i] + d[2] * c2[i] + d[3] * c3[i];
         }
@@ -78,17 +87,8 @@ impl Line for HermiteLine {
 
     #[inline]
     fn deflection(&self, x: f64, v: f64, xi: &[f64], xid: &[f64], f: &mut [f64], _df: &mut [f64]) -> Option<(f64, f64)> {
-        let t = (x - self.x0) / self.dx;
-        if !(0.0..=self.elements as f64).contains(&t) {
-            return None;
-        }
-        let e = (t.floor() as usize).min(self.elements - 1);
-        let (hv, hd) = hermite(t - e as f64, self.dx);
+        let (hv, hd, [c0, c1, c2, c3]) = self.block(x)?;
         let n = self.fields;
-        let block = &self.data[e * 4 * n..(e + 1) * 4 * n];
-        let (c0, rest) = block.split_at(n);
-        let (c1, rest) = rest.split_at(n);
-        let (c2, c3) = rest.split_at(n);
         let (f, xi, xid) = (&mut f[..n], &xi[..n], &xid[..n]);
         let (mut w, mut wd) = (0.0, 0.0);
         for i in 0..n {
