@@ -255,9 +255,13 @@ fn a_corrupted_cache_object_is_detected_and_recomputed() {
 #[test]
 fn jobs_1_and_jobs_2_give_byte_identical_results() {
     let (a, b) = (Dir::new(SMALL), Dir::new(SMALL));
-    assert_eq!(a.run(&["--jobs", "1", "run", "profiles"]).code(), 0);
-    assert_eq!(b.run(&["run", "profiles", "--jobs", "2"]).code(), 0);
-    assert_eq!(results(&a), results(&b));
+    assert_eq!(a.run(&["--jobs", "1", "run", "all"]).code(), 0);
+    assert_eq!(b.run(&["run", "all", "--jobs", "2"]).code(), 0);
+    let files: Vec<String> = std::fs::read_dir(a.path().join("results")).unwrap().flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|f| f.ends_with(".parquet") || f.ends_with(".md")).collect();
+    assert!(files.len() >= 14, "{files:?}");
+    for f in files {
+        assert_eq!(a.read(&format!("results/{f}")), b.read(&format!("results/{f}")), "{f} differs between --jobs 1 and 2");
+    }
 }
 
 #[test]
@@ -300,7 +304,7 @@ fn diff_names_parameters_stages_and_rows() {
     assert!(out.contains("modes         same key: computed once, shared"), "{}", o.all());
     assert!(out.contains("coupled       differs: ") && out.contains("upstream artifact profiles/specs changed"), "{}", o.all());
     assert!(out.contains("profiles_stats.parquet: 2 of 2 rows differ"), "{}", o.all());
-    assert!(out.contains("road_class=good profiles=4: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
+    assert!(out.contains("road_class=good: phi_n0_m3 4.00000e-6 -> 2.52662e-5 (+531.655%)"), "{}", o.all());
     // The same config on both sides shares everything.
     let o = d.run(&["diff", "pipeline.toml", "pipeline.toml"]);
     assert!(o.stdout().contains("profiles      same key"), "{}", o.all());

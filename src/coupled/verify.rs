@@ -210,3 +210,56 @@ fn a_too_coarse_time_step_is_refused() {
     let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: 10.0, approach_m: 0.0, free_vibration_s: 0.1, dt_s: 0.05, static_correction: false, record_history: false };
     assert!(matches!(crossing(&c), Err(super::run::CoupledError::TimeStep { .. })));
 }
+
+/// Bridge 1 (coarse) as the coupled solver sees it, with lines under both lanes' wheels.
+fn fe_bridge(cutoff_hz: f64) -> ModalBridge {
+    use crate::bridge::eigen::Request;
+    use crate::bridge::field::DeckField;
+    use crate::bridge::modal::{influence_fields, modes};
+    let model = crate::bridge::verify::bridge_1(1.2).build().unwrap();
+    let r = Request { cutoff_hz, min_modes: 6, max_modes: 200, shift: 0.0, tol: 1e-10 };
+    let ms = modes(&model, &r, &mut crate::rng::stream(1, "t", "fe")).unwrap();
+    let fields: Vec<DeckField> = ms.iter().map(|m| DeckField::from_dofs(&model.mesh, &m.shape)).collect();
+    let inf: Vec<DeckField> = influence_fields(&model).unwrap().iter().map(|u| DeckField::from_dofs(&model.mesh, u)).collect();
+    let omega = ms.iter().map(|m| m.omega2.sqrt()).collect();
+    ModalBridge::from_fields(&model.mesh, omega, vec![0.02; ms.len()], &fields, &inf, &[1.83 + 1.1, 1.83 - 1.1, -1.83 + 1.1, -1.83 - 1.1]).unwrap()
+}
+
+fn rough_profile() -> crate::road::Profile {
+    use crate::road::{ProfileSpec, Psd};
+    let spec = ProfileSpec { psd: Psd { phi_n0: 64e-6, n1: 0.01, n2: 3.0, bands: 500 }, x0_m: -45.0, spacing_m: 0.05, points: 2000 };
+    crate::stages::profiles::profile_of(&spec, 3, "verify-rough")
+}
+
+#[test]
+fn two_trucks_on_a_symmetric_bridge_give_a_symmetric_response() {
+    let b = fe_bridge(60.0);
+    let truck = crate::vehicle::truck::hs20().model();
+    let p = rough_profile();
+    let c = Crossing { bridge: &b, vehicles: vec![(&truck, 1.83), (&truck, -1.83)], profile: Some(&p), speed_m_s: 20.0, approach_m: 10.0, free_vibration_s: 0.1, dt_s: 1e-3, static_correction: true, record_history: false };
+    let r = crossing(&c).unwrap();
+    for (g, h) in [(0, 4), (1, 3)] {
+        assert!((r.rd_m[g] - r.rd_m[h]).abs() < 1e-6 * r.rd_m[g], "girders {} and {}: {} vs {}", g + 1, h + 1, r.rd_m[g], r.rd_m[h]);
+        assert!((r.rs_m[g] - r.rs_m[h]).abs() < 1e-9 * r.rs_m[g]);
+    }
+}
+
+#[test]
+fn the_impact_factor_does_not_change_when_modes_are_added() {
+    // The default cut-off (50 Hz) against twice and four times that, with the static correction.
+    let truck = crate::vehicle::truck::hs20().model();
+    let p = rough_profile();
+    let im = |cutoff: f64| {
+        let b = fe_bridge(cutoff);
+        let c = Crossing { bridge: &b, vehicles: vec![(&truck, 1.83)], profile: Some(&p), speed_m_s: 25.0, approach_m: 10.0, free_vibration_s: 0.1, dt_s: 4e-4, static_correction: true, record_history: false };
+        let r = crossing(&c).unwrap();
+        let g = 3; // girder 4 governs under lane 1
+        (r.rd_m[g] - r.rs_m[g]) / r.rs_m[g]
+    };
+    let (a, b, c) = (im(50.0), im(100.0), im(200.0));
+    eprintln!("IM with modes to 50, 100, 200 Hz: {a:.4} {b:.4} {c:.4}");
+    // Measured on this coarse mesh at IM ~ 0.7: 0.698, 0.685, 0.683. Converged past 100 Hz; the
+    // default cut-off is within ~2 % of it (the paper bridges at their default mesh: < 0.006).
+    assert!((b - c).abs() < 0.005, "{a} {b} {c}");
+    assert!((a - c).abs() < 0.03 * c.abs(), "{a} {b} {c}");
+}

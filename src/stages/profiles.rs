@@ -220,6 +220,19 @@ mod tests {
     }
 
     #[test]
+    fn a_profile_does_not_depend_on_the_other_cases() {
+        let text = include_str!("../../pipeline.toml");
+        let full = Plan::parse(text, std::path::Path::new("a.toml")).unwrap();
+        let small = Plan::parse(&text.replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", "speeds_kmh = [60]").replace("replicates = 20", "replicates = 3"), std::path::Path::new("b.toml")).unwrap();
+        let pick = |plan: &Plan| {
+            let c = crossings(plan).into_iter().find(|c| c.id() == "b2-lc1-v60-poor-r3").unwrap();
+            profile_of(&spec_of(plan, &c), plan.seed, &c.id())
+        };
+        assert_eq!(pick(&full), pick(&small));
+        assert!(crossings(&full).len() > 100 * crossings(&small).len() / 10);
+    }
+
+    #[test]
     fn different_cases_are_independent() {
         let (_, ps) = ensemble(16e-6, 2, 4096);
         let (a, b) = (&ps[0].elevation_m, &ps[1].elevation_m);
