@@ -105,11 +105,6 @@ impl SymMatrix {
         a
     }
 
-    /// Column indices stored in row r.
-    pub fn row_cols(&self, r: usize) -> impl Iterator<Item = usize> + '_ {
-        self.col[self.row_ptr[r]..self.row_ptr[r + 1]].iter().copied()
-    }
-
     pub fn get(&self, r: usize, c: usize) -> f64 {
         (self.row_ptr[r]..self.row_ptr[r + 1]).find(|&k| self.col[k] == c).map_or(0.0, |k| self.val[k])
     }
@@ -133,17 +128,6 @@ impl SymMatrix {
     /// Scales every entry (stiffness calibration).
     pub fn scale(&mut self, s: f64) {
         self.val.iter_mut().for_each(|v| *v *= s);
-    }
-
-    /// Dense copy (tests only; small models).
-    pub fn to_dense(&self) -> nalgebra::DMatrix<f64> {
-        let mut d = nalgebra::DMatrix::zeros(self.n, self.n);
-        for r in 0..self.n {
-            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
-                d[(r, self.col[k])] = self.val[k];
-            }
-        }
-        d
     }
 
     /// Cholesky factor; `None` if the matrix is not positive definite.
