@@ -366,6 +366,8 @@ fn bad_configs_are_refused_with_the_key_named_and_nothing_written() {
         ("min_modes = 6", "min_modes = 0", "`modes.min_modes` = 0"),
         ("max_modes = 60", "max_modes = 2", "`modes.max_modes` = 2"),
         ("girder_e_pa = 30e9", "girder_e_pa = nan", "`bridges[0].girder_e_pa` = NaN"),
+        ("interval_scheme = \"equal-width\"", "interval_scheme = \"equal-width\"\nmin_expected = -1.0\n#", "`statistics.min_expected` = -1"),
+        ("fit = \"moments\"", "fit = \"median\"", "unknown variant `median`"),
     ];
     for (from, to, want) in table {
         assert!(SMALL.contains(from), "test table: {from:?} not in the config");

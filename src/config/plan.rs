@@ -32,6 +32,7 @@ pub struct StatisticsPlan {
     pub level: f64,
     pub fit: crate::stats::FitMethod,
     pub interval_scheme: crate::stats::Intervals,
+    pub min_expected: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -388,7 +389,8 @@ impl Checker {
         if level >= 1.0 {
             return Err(self.err("statistics.level", level, "must be below 1"));
         }
-        Ok(StatisticsPlan { intervals: s.intervals as usize, level, fit: s.fit, interval_scheme: s.interval_scheme })
+        let min_expected = self.num("statistics.min_expected", s.min_expected, 0.0, 1e6, false)?;
+        Ok(StatisticsPlan { intervals: s.intervals as usize, level, fit: s.fit, interval_scheme: s.interval_scheme, min_expected })
     }
 
     fn confidence(&self, c: &RawConfidence, classes: &[RoadClass]) -> Result<ConfidencePlan, ConfigError> {

@@ -175,6 +175,9 @@ pub struct RawStatistics {
     pub level: f64,
     pub fit: crate::stats::FitMethod,
     pub interval_scheme: crate::stats::Intervals,
+    /// Merge adjacent intervals expecting fewer values than this (0: never, the paper's method).
+    #[serde(default)]
+    pub min_expected: f64,
 }
 
 #[derive(Debug, Deserialize)]

@@ -61,7 +61,7 @@ impl Stage<Plan> for Distribution {
         let st = &plan.statistics;
         let t = ctx.table("impact", "impact_factors")?;
         let classes: Vec<RoadClass> = plan.design.road_classes.iter().copied().filter(|c| *c != RoadClass::Smooth).collect();
-        let mut rows: Vec<(i64, String, String, f64, f64, bool, f64, f64, i64, i64, String)> = Vec::new();
+        let mut rows: Vec<(i64, String, String, f64, f64, bool, f64, f64, i64, i64, String, i64)> = Vec::new();
         for &lc in &plan.design.load_cases {
             for &class in &classes {
                 let x = sample(&t, &plan.design.main_bridges, lc, class)?;
@@ -70,11 +70,11 @@ impl Stage<Plan> for Distribution {
                 }
                 let nonpositive = x.iter().filter(|v| **v <= 0.0).count() as i64;
                 for family in Family::ALL {
-                    let (chi2, thr, pass, a, b, note) = match fit(family, st.fit, &x).and_then(|d| chi_square(&x, &d, st.intervals, st.interval_scheme, st.level).map(|c| (c, d))) {
-                        Ok((c, d)) => (c.chi2, c.threshold, c.chi2 < c.threshold, d.a, d.b, String::new()),
-                        Err(e) => (f64::NAN, crate::stats::chisq::threshold(st.level, st.intervals - 3), false, f64::NAN, f64::NAN, e),
+                    let (chi2, thr, pass, a, b, note, k) = match fit(family, st.fit, &x).and_then(|d| chi_square(&x, &d, st.intervals, st.interval_scheme, st.level, st.min_expected).map(|c| (c, d))) {
+                        Ok((c, d)) => (c.chi2, c.threshold, c.chi2 < c.threshold, d.a, d.b, String::new(), c.intervals as i64),
+                        Err(e) => (f64::NAN, crate::stats::chisq::threshold(st.level, st.intervals - 3), false, f64::NAN, f64::NAN, e, 0),
                     };
-                    rows.push((lc as i64, class.name().into(), family.name().into(), chi2, thr, pass, a, b, x.len() as i64, nonpositive, note));
+                    rows.push((lc as i64, class.name().into(), family.name().into(), chi2, thr, pass, a, b, x.len() as i64, nonpositive, note, k));
                 }
             }
         }
@@ -91,6 +91,7 @@ impl Stage<Plan> for Distribution {
             .with("param2", Column::F64(rows.iter().map(|r| r.7).collect()))
             .with("n", Column::I64(rows.iter().map(|r| r.8).collect()))
             .with("nonpositive", Column::I64(rows.iter().map(|r| r.9).collect()))
+            .with("intervals", Column::I64(rows.iter().map(|r| r.11).collect()))
             .with("note", Column::Str(rows.iter().map(|r| r.10.clone()).collect()));
         // Extreme-I fits per Table 5 group.
         let mut g: (Vec<String>, Vec<i64>, Vec<String>, Vec<f64>, Vec<f64>, Vec<i64>) = Default::default();

@@ -50,7 +50,8 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, ims: &Table, chi: &Table, c
             add(format!("Eq. 11 proposed IM, bridges {group}, {c}"), "Table 5, p. 29", "exact", paper, ours, "equal to 2 decimals".into(), ((ours * 100.0).round() / 100.0 - paper).abs() < 1e-9);
         }
     }
-    let thr = chi.f64s("threshold")?.first().copied().unwrap_or(f64::NAN);
+    // The nominal threshold: the configured intervals, before any merging.
+    let thr = crate::stats::chisq::threshold(plan.statistics.level, plan.statistics.intervals.saturating_sub(3).max(1));
     add("chi-square threshold".into(), "Section 5.1, p. 25", "exact", p.threshold.chi2, thr, "equal to 2 decimals".into(), ((thr * 100.0).round() / 100.0 - p.threshold.chi2).abs() < 1e-9);
     let (fb, fcal, fmod) = (f1.i64s("bridge")?, f1.f64s("f1_calibrated_hz")?, f1.f64s("f1_model_hz")?);
     for (i, b) in fb.iter().enumerate() {
@@ -72,8 +73,9 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, ims: &Table, chi: &Table, c
             for c in CLASSES {
                 if let Some(i) = find(chi, &[("load_case", &lc.to_string()), ("distribution", dist), ("road_class", c)]) {
                     let ours = chi.f64s("chi2")?[i];
+                    let own = chi.f64s("threshold")?[i];
                     let paper = row[c];
-                    add(format!("chi-square, {dist}, load case {lc}, {c}"), src, "statistical", paper, ours, format!("same side of {:.2}", p.threshold.chi2), (paper < p.threshold.chi2) == (ours < thr));
+                    add(format!("chi-square, {dist}, load case {lc}, {c}"), src, "statistical", paper, ours, format!("same pass/fail as the paper (ours against {own:.2})"), (paper < p.threshold.chi2) == (ours < own));
                 }
             }
         }

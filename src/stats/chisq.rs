@@ -5,7 +5,10 @@
 //! come from the fitted CDF over each interval, the tails below the first and above the last
 //! edge folded into the end intervals, so sum E_i = N. The threshold is the chi-square
 //! quantile at the significance level with n - 1 - 2 degrees of freedom (two fitted
-//! parameters): 18.475 for n = 10 at 0.99.
+//! parameters): 18.475 for n = 10 at 0.99. With `min_expected` > 0, adjacent intervals are
+//! merged (from the left; a short remainder joins the last group) until each expects at least
+//! that many values, and the degrees of freedom follow the merged count; 0 is the paper's
+//! method as written.
 
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -26,6 +29,8 @@ pub struct ChiSquare {
     pub observed: Vec<usize>,
     pub expected: Vec<f64>,
     pub edges: Vec<f64>,
+    /// Intervals after merging (the degrees of freedom are this - 3).
+    pub intervals: usize,
 }
 
 /// chi2(p) with `dof` degrees of freedom.
@@ -33,7 +38,7 @@ pub fn threshold(level: f64, dof: usize) -> f64 {
     ChiSquared::new(dof as f64).expect("dof > 0").inverse_cdf(level)
 }
 
-pub fn chi_square(x: &[f64], d: &Dist, n: usize, scheme: Intervals, level: f64) -> Result<ChiSquare, String> {
+pub fn chi_square(x: &[f64], d: &Dist, n: usize, scheme: Intervals, level: f64, min_expected: f64) -> Result<ChiSquare, String> {
     if n < 4 {
         return Err(format!("{n} intervals: at least 4 are needed (3 degrees of freedom are used)"));
     }
@@ -64,9 +69,48 @@ pub fn chi_square(x: &[f64], d: &Dist, n: usize, scheme: Intervals, level: f64) 
             total * (b - a)
         })
         .collect();
+    let (observed, expected, edges) = merge(observed, expected, edges, min_expected);
+    let k = observed.len();
+    if k < 4 {
+        return Err(format!("only {k} intervals are left after merging those expecting fewer than {min_expected} values; lower statistics.min_expected"));
+    }
     // Eq. (9).
     let chi2 = observed.iter().zip(&expected).map(|(o, e)| if *e > 0.0 { (*o as f64 - e).powi(2) / e } else if *o > 0 { f64::INFINITY } else { 0.0 }).sum();
-    Ok(ChiSquare { chi2, threshold: threshold(level, n - 3), observed, expected, edges })
+    Ok(ChiSquare { chi2, threshold: threshold(level, k - 3), observed, expected, edges, intervals: k })
+}
+
+/// Merges adjacent intervals until each expects at least `min` values.
+fn merge(o: Vec<usize>, e: Vec<f64>, edges: Vec<f64>, min: f64) -> (Vec<usize>, Vec<f64>, Vec<f64>) {
+    if min <= 0.0 {
+        return (o, e, edges);
+    }
+    let (mut mo, mut me, mut medges) = (Vec::new(), Vec::new(), vec![edges[0]]);
+    let (mut acc_o, mut acc_e) = (0, 0.0);
+    for i in 0..o.len() {
+        acc_o += o[i];
+        acc_e += e[i];
+        if acc_e >= min {
+            mo.push(acc_o);
+            me.push(acc_e);
+            medges.push(edges[i + 1]);
+            (acc_o, acc_e) = (0, 0.0);
+        }
+    }
+    if acc_e > 0.0 || acc_o > 0 {
+        match (mo.last_mut(), me.last_mut()) {
+            (Some(lo), Some(le)) => {
+                *lo += acc_o;
+                *le += acc_e;
+                *medges.last_mut().expect("an upper edge") = edges[edges.len() - 1];
+            }
+            _ => {
+                mo.push(acc_o);
+                me.push(acc_e);
+                medges.push(edges[edges.len() - 1]);
+            }
+        }
+    }
+    (mo, me, medges)
 }
 
 #[cfg(test)]
@@ -91,12 +135,12 @@ mod tests {
             let mut r = stream(5, "chisq", &format!("t{t}"));
             let x: Vec<f64> = (0..700).map(|_| 0.2 - 0.08 * (-uniform(&mut r).max(1e-300).ln()).ln()).collect();
             let g = fit(Family::ExtremeI, FitMethod::Moments, &x).unwrap();
-            let c = chi_square(&x, &g, 10, Intervals::EqualWidth, 0.99).unwrap();
+            let c = chi_square(&x, &g, 10, Intervals::EqualWidth, 0.99, 0.0).unwrap();
             assert_eq!(c.observed.iter().sum::<usize>(), 700);
             assert!((c.expected.iter().sum::<f64>() - 700.0).abs() < 1e-9);
             passed += (c.chi2 < c.threshold) as usize;
             let nd = fit(Family::Normal, FitMethod::Moments, &x).unwrap();
-            normal_passed += (chi_square(&x, &nd, 10, Intervals::EqualWidth, 0.99).unwrap().chi2 < c.threshold) as usize;
+            normal_passed += (chi_square(&x, &nd, 10, Intervals::EqualWidth, 0.99, 0.0).unwrap().chi2 < c.threshold) as usize;
         }
         let rate = passed as f64 / trials as f64;
         assert!(rate > 0.95, "pass rate {rate}");
@@ -104,12 +148,30 @@ mod tests {
     }
 
     #[test]
+    fn merging_keeps_the_totals_and_every_group_expects_enough() {
+        // One value far in the left tail: alone it dominates chi2; merged it does not.
+        let mut r = stream(8, "chisq", "merge");
+        let mut x: Vec<f64> = (0..700).map(|_| 0.2 - 0.05 * (-uniform(&mut r).max(1e-300).ln()).ln()).collect();
+        x.push(-0.3);
+        let g = fit(Family::ExtremeI, FitMethod::Moments, &x).unwrap();
+        let raw = chi_square(&x, &g, 10, Intervals::EqualWidth, 0.99, 0.0).unwrap();
+        let merged = chi_square(&x, &g, 10, Intervals::EqualWidth, 0.99, 5.0).unwrap();
+        assert!(raw.chi2 > 1e3, "{}", raw.chi2);
+        assert!(merged.chi2 < raw.chi2 / 10.0, "{} vs {}", merged.chi2, raw.chi2);
+        assert!(merged.expected.iter().all(|e| *e >= 5.0), "{:?}", merged.expected);
+        assert_eq!(merged.observed.iter().sum::<usize>(), 701);
+        assert!((merged.expected.iter().sum::<f64>() - 701.0).abs() < 1e-9);
+        assert_eq!(merged.edges.len(), merged.intervals + 1);
+        assert!(merged.threshold < raw.threshold, "fewer intervals, fewer degrees of freedom");
+    }
+
+    #[test]
     fn equal_probability_intervals_expect_equal_counts() {
         let mut r = stream(6, "chisq", "ep");
         let x: Vec<f64> = (0..500).map(|_| uniform(&mut r)).collect();
         let d = fit(Family::Normal, FitMethod::Moments, &x).unwrap();
-        let c = chi_square(&x, &d, 10, Intervals::EqualProbability, 0.99).unwrap();
+        let c = chi_square(&x, &d, 10, Intervals::EqualProbability, 0.99, 0.0).unwrap();
         assert!(c.expected.iter().all(|e| (e - 50.0).abs() < 1e-6), "{:?}", c.expected);
-        assert!(chi_square(&x[..5], &d, 10, Intervals::EqualWidth, 0.99).unwrap_err().contains("too few"));
+        assert!(chi_square(&x[..5], &d, 10, Intervals::EqualWidth, 0.99, 0.0).unwrap_err().contains("too few"));
     }
 }
