@@ -12,7 +12,6 @@
 use std::fmt::Write;
 
 use super::model::{BridgeSpec, Mesh};
-use super::section::rectangle;
 
 /// The input deck, with a frequency step asking for `modes` eigenvalues.
 pub fn input_deck(spec: &BridgeSpec, mesh: &Mesh, title: &str, modes: usize) -> String {
@@ -116,7 +115,6 @@ pub fn input_deck(spec: &BridgeSpec, mesh: &Mesh, title: &str, modes: usize) -> 
     let h = (12.0 * g.inertia_m4 / g.area_m2).sqrt();
     let _ = writeln!(w, "*BEAM SECTION, ELSET=GIRDERS, MATERIAL=GIRDER, SECTION=RECT\n{h:.6}, {:.6}\n0.0, 0.0, 1.0", g.area_m2 / h);
     if !dia_el.is_empty() {
-        let _ = rectangle(spec.diaphragm_thickness_m, dd);
         let _ = writeln!(w, "*BEAM SECTION, ELSET=DIAPHRAGMS, MATERIAL=GIRDER, SECTION=RECT\n{dd:.6}, {:.6}\n0.0, 0.0, 1.0", spec.diaphragm_thickness_m);
     }
     let _ = writeln!(w, "*BEAM SECTION, ELSET=LINKS, MATERIAL=RIGID, SECTION=RECT\n0.5, 0.5\n1.0, 0.0, 0.0");

@@ -37,7 +37,6 @@ fn beam_frequencies(ne: usize) -> Vec<f64> {
     k.add_one(2, 2, big);
     k.add_one(6 * ne + 2, 6 * ne + 2, big);
     let e = lowest_modes(&k.finish(), &m.finish(), &req(3), &mut stream(1, "t", "beam")).unwrap();
-    let _ = l;
     e.omega2.iter().map(|w| w.sqrt() / (2.0 * PI)).collect()
 }
 

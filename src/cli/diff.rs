@@ -40,10 +40,7 @@ pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_ro
                 };
                 format!("A {}; B {}", s(x), s(y))
             }
-            (Some(p), Some(q), _) if x.key == y.key => {
-                let _ = (p, q);
-                "same key: computed once, shared".into()
-            }
+            (Some(_), Some(_), _) if x.key == y.key => "same key: computed once, shared".into(),
             (Some(p), Some(q), _) => {
                 let why: Vec<String> = explain(p, q).iter().map(|d| d.to_string()).collect();
                 format!("differs: {}", why.join("; "))

@@ -77,17 +77,17 @@ fn static_loads(vehicles: &[(&VehicleModel, f64)]) -> Vec<(f64, f64, f64)> {
 }
 
 /// Static mid-span deflection of every girder (downward) with the front contact at x_front:
-/// (from the influence fields, from the modes).
-fn static_at(b: &ModalBridge, loads: &[(f64, f64, f64)], x_front: f64, f: &mut [f64], df: &mut [f64], modal: &mut [f64]) -> (Vec<f64>, Vec<f64>) {
+/// (from the influence fields, from the modes). `f`, `df`, `modal` (modes long) and `fi`,
+/// `dfi` (girders long) are scratch.
+#[allow(clippy::too_many_arguments)]
+fn static_at(b: &ModalBridge, loads: &[(f64, f64, f64)], x_front: f64, f: &mut [f64], df: &mut [f64], modal: &mut [f64], fi: &mut [f64], dfi: &mut [f64]) -> (Vec<f64>, Vec<f64>) {
     let g = b.girder_phi.len();
     let mut full = vec![0.0; g];
     modal.iter_mut().for_each(|v| *v = 0.0);
     for &(xc, yc, p) in loads {
         let Some(l) = b.line_at(yc) else { continue };
         let x = x_front + xc;
-        let mut fi = vec![0.0; b.influence[l].fields()];
-        let mut dfi = fi.clone();
-        if b.influence[l].eval(x, &mut fi, &mut dfi) {
+        if b.influence[l].eval(x, fi, dfi) {
             for k in 0..g {
                 full[k] += p * fi[k];
             }
@@ -176,7 +176,7 @@ pub fn crossing(c: &Crossing) -> Result<CrossingResult, CoupledError> {
             let x_front = x0 + c.speed_m_s * t;
             h.t_s.push(t);
             h.x_front_m.push(x_front);
-            let (st, _) = static_at(b, &loads, x_front, &mut f, &mut df, &mut modal);
+            let (st, _) = static_at(b, &loads, x_front, &mut f, &mut df, &mut modal, &mut inf, &mut dinf);
             for k in 0..g {
                 h.deflection_m[k].push(now[k]);
                 h.static_m[k].push(st[k]);
@@ -197,7 +197,7 @@ pub fn crossing(c: &Crossing) -> Result<CrossingResult, CoupledError> {
     let (mut rs, mut rsm) = (vec![0.0f64; g], vec![0.0f64; g]);
     for j in 0..=positions {
         let xf = (b.span_m + length) * j as f64 / positions as f64;
-        let (full, md) = static_at(b, &loads, xf, &mut f, &mut df, &mut modal);
+        let (full, md) = static_at(b, &loads, xf, &mut f, &mut df, &mut modal, &mut inf, &mut dinf);
         for k in 0..g {
             rs[k] = rs[k].max(full[k]);
             rsm[k] = rsm[k].max(md[k]);
