@@ -11,11 +11,14 @@
 //! the grid values equal the direct sum of cosines to rounding (tested). The slope dr/dX comes
 //! from the same transform with b_k multiplied by i 2 pi n_k.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use rand_core::Rng;
 use rustfft::num_complex::Complex64;
-use rustfft::FftPlanner;
+use rustfft::{Fft, FftPlanner};
 
 use super::psd::Psd;
 use crate::rng::uniform;
@@ -68,49 +71,85 @@ pub fn evaluate(spec: &ProfileSpec, theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let db: Vec<Complex64> =
         (0..n).map(|k| b[k] * Complex64::new(0.0, 2.0 * PI * psd.n_k(k))).collect();
     let sums = chirp_z(&[b, db], dn * spec.spacing_m, j);
-    let carrier = |jj: usize| Complex64::from_polar(1.0, 2.0 * PI * a * (spec.x0_m + jj as f64 * spec.spacing_m));
-    let elevation = (0..j).map(|jj| (carrier(jj) * sums[0][jj]).re).collect();
+    let carrier: Vec<Complex64> = (0..j).map(|jj| Complex64::from_polar(1.0, 2.0 * PI * a * (spec.x0_m + jj as f64 * spec.spacing_m))).collect();
+    let elevation = (0..j).map(|jj| (carrier[jj] * sums[0][jj]).re).collect();
     // d/dX of e^{i 2 pi a X} sum_k b_k e^{i 2 pi k dn X}: the carrier's i 2 pi a is folded into
     // n_k = a + k dn, so the slope is Re[carrier * sum_k b_k i 2 pi n_k W^{kj}].
-    let slope = (0..j).map(|jj| (carrier(jj) * sums[1][jj]).re).collect();
+    let slope = (0..j).map(|jj| (carrier[jj] * sums[1][jj]).re).collect();
     (elevation, slope)
 }
 
 /// y_j = sum_k x_k W^{kj} for j < m, W = e^{i 2 pi f}, for each input sequence.
 fn chirp_z(inputs: &[Vec<Complex64>], f: f64, m: usize) -> Vec<Vec<Complex64>> {
     let n = inputs[0].len();
-    let len = (n + m - 1).next_power_of_two();
-    // w(q) = W^{q^2/2} = e^{i pi f q^2}; q^2 reduced modulo 2/f would lose nothing for exact f,
-    // but f is arbitrary, so the phase is formed in f64 directly (q <= 2^20 keeps it exact to ~1e-9 rad).
-    let w = |q: usize| Complex64::from_polar(1.0, PI * f * (q as f64) * (q as f64));
-    let mut planner = FftPlanner::<f64>::new();
-    let fwd = planner.plan_fft_forward(len);
-    let inv = planner.plan_fft_inverse(len);
-    // Kernel v_p = W^{-p^2/2} for p = -(n-1) .. (m-1), laid out circularly.
-    let mut v = vec![Complex64::new(0.0, 0.0); len];
-    for p in 0..m {
-        v[p] = w(p).conj();
+    with_chirp(n, f, m, |c| {
+        let len = c.kernel.len();
+        inputs
+            .iter()
+            .map(|x| {
+                let mut u = vec![Complex64::new(0.0, 0.0); len];
+                for k in 0..n {
+                    u[k] = x[k] * c.w[k];
+                }
+                c.fwd.process_with_scratch(&mut u, &mut c.scratch);
+                for (ui, vi) in u.iter_mut().zip(&c.kernel) {
+                    *ui *= vi;
+                }
+                c.inv.process_with_scratch(&mut u, &mut c.scratch);
+                let scale = 1.0 / len as f64;
+                (0..m).map(|jj| u[jj] * c.w[jj] * scale).collect()
+            })
+            .collect()
+    })
+}
+
+/// What a chirp-z transform of given (n, f, m) computes before it sees its input: the FFT
+/// plans, the chirp w(q) = W^{q^2/2} = e^{i pi f q^2} for q < max(n, m), and the FFT of the
+/// kernel v_p = W^{-p^2/2}, p = -(n-1) .. (m-1), laid out circularly. Every profile of a
+/// bridge shares them, so each thread keeps them (the same values, computed once).
+struct Chirp {
+    fwd: Arc<dyn Fft<f64>>,
+    inv: Arc<dyn Fft<f64>>,
+    w: Vec<Complex64>,
+    kernel: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+}
+
+impl Chirp {
+    fn new(n: usize, f: f64, m: usize) -> Chirp {
+        let len = (n + m - 1).next_power_of_two();
+        // q^2 reduced modulo 2/f would lose nothing for exact f, but f is arbitrary, so the
+        // phase is formed in f64 directly (q <= 2^20 keeps it exact to ~1e-9 rad).
+        let w: Vec<Complex64> = (0..n.max(m)).map(|q| Complex64::from_polar(1.0, PI * f * (q as f64) * (q as f64))).collect();
+        let mut planner = FftPlanner::<f64>::new();
+        let fwd = planner.plan_fft_forward(len);
+        let inv = planner.plan_fft_inverse(len);
+        let mut kernel = vec![Complex64::new(0.0, 0.0); len];
+        for p in 0..m {
+            kernel[p] = w[p].conj();
+        }
+        for p in 1..n {
+            kernel[len - p] = w[p].conj();
+        }
+        let mut scratch = vec![Complex64::new(0.0, 0.0); fwd.get_inplace_scratch_len().max(inv.get_inplace_scratch_len())];
+        fwd.process_with_scratch(&mut kernel, &mut scratch);
+        Chirp { fwd, inv, w, kernel, scratch }
     }
-    for p in 1..n {
-        v[len - p] = w(p).conj();
+}
+
+/// Runs `job` with this thread's [`Chirp`] for (n, f, m), made on first use. A handful of
+/// shapes per study (one per span); the cache is dropped if a run uses more.
+fn with_chirp<T>(n: usize, f: f64, m: usize, job: impl FnOnce(&mut Chirp) -> T) -> T {
+    thread_local! {
+        static CHIRPS: RefCell<HashMap<(usize, u64, usize), Chirp>> = RefCell::new(HashMap::new());
     }
-    fwd.process(&mut v);
-    inputs
-        .iter()
-        .map(|x| {
-            let mut u = vec![Complex64::new(0.0, 0.0); len];
-            for k in 0..n {
-                u[k] = x[k] * w(k);
-            }
-            fwd.process(&mut u);
-            for (ui, vi) in u.iter_mut().zip(&v) {
-                *ui *= vi;
-            }
-            inv.process(&mut u);
-            let scale = 1.0 / len as f64;
-            (0..m).map(|jj| u[jj] * w(jj) * scale).collect()
-        })
-        .collect()
+    CHIRPS.with(|cell| {
+        let mut cache = cell.borrow_mut();
+        if cache.len() >= 32 {
+            cache.clear();
+        }
+        job(cache.entry((n, f.to_bits(), m)).or_insert_with(|| Chirp::new(n, f, m)))
+    })
 }
 
 #[cfg(test)]
@@ -152,5 +191,19 @@ mod tests {
         assert_eq!(a, b);
         let flat = synthesize(&spec(0.0, 1000, 10), &mut stream(1, "p", "c"));
         assert!(flat.elevation_m.iter().all(|&z| z == 0.0));
+    }
+
+    #[test]
+    fn a_thread_s_cached_transform_gives_the_bits_of_a_fresh_one() {
+        let (a, b) = (spec(64e-6, 300, 700), spec(16e-6, 200, 900));
+        let theta: Vec<f64> = (0..300).map(|k| 0.01 * k as f64).collect();
+        // A fresh thread has an empty cache; here the shapes alternate through the cache.
+        let fresh = std::thread::spawn(move || evaluate(&a, &theta[..300])).join().unwrap();
+        let theta: Vec<f64> = (0..300).map(|k| 0.01 * k as f64).collect();
+        evaluate(&a, &theta);
+        evaluate(&b, &theta[..200]);
+        let again = evaluate(&a, &theta);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!((bits(&fresh.0), bits(&fresh.1)), (bits(&again.0), bits(&again.1)));
     }
 }
