@@ -60,7 +60,8 @@ impl HermiteLine {
         if !(0.0..=self.elements as f64).contains(&t) {
             return None;
         }
-        let e = (t.floor() as usize).min(self.elements - 1);
+        // t >= 0 here, so truncation is the floor (and needs no libm call).
+        let e = (t as usize).min(self.elements - 1);
         let (v, d) = hermite(t - e as f64, self.dx);
         let n = self.fields;
         let block = &self.data[e * 4 * n..(e + 1) * 4 * n];

@@ -54,7 +54,7 @@ impl ContactLog {
         (b.min(self.window.1) - a.max(self.window.0)).max(0.0)
     }
 
-    fn inside(&self, t: f64) -> bool {
+    pub(crate) fn inside(&self, t: f64) -> bool {
         t >= self.window.0 && t <= self.window.1
     }
 }

@@ -19,7 +19,7 @@ use thiserror::Error;
 use super::bridge::ModalBridge;
 use super::contact::{ContactLaw, ContactLog, Stepper};
 use super::integrate::System;
-use super::system::{Alone, Coupled, SystemError};
+use super::system::{Alone, Coupled, Scratch, SystemError};
 use crate::road::Profile;
 use crate::vehicle::VehicleModel;
 
@@ -79,6 +79,74 @@ pub struct CrossingResult {
     pub contact_events: Vec<(f64, usize, bool)>,
     pub steps: usize,
     pub history: Option<History>,
+}
+
+/// The vehicles of a crossing grouped by model: off the bridge, vehicles of the same model
+/// have identical states (the same start, the same road under every wheel), so the approach
+/// integrates the first of each model (`lead`) and [`Twins::expand`] copies it to the others
+/// when the bridge joins. The arithmetic of each lead vehicle is that of the full system, so the
+/// result is the same to the bit (tested).
+pub(super) struct Twins<'a> {
+    pub(super) lead: Vec<(&'a VehicleModel, f64)>,
+    /// Per vehicle, its lead's index.
+    of_vehicle: Vec<usize>,
+    /// Per contact of the full system, the lead system's contact.
+    of_contact: Vec<usize>,
+}
+
+impl<'a> Twins<'a> {
+    pub(super) fn of(vehicles: &[(&'a VehicleModel, f64)]) -> Twins<'a> {
+        let (mut lead, mut of_vehicle, mut of_contact) = (Vec::new(), Vec::new(), Vec::new());
+        let mut first_contact: Vec<usize> = Vec::new();
+        for (v, y) in vehicles {
+            let li = match lead.iter().position(|(l, _): &(&VehicleModel, f64)| *l == *v) {
+                Some(li) => li,
+                None => {
+                    first_contact.push(lead.iter().map(|(l, _): &(&VehicleModel, f64)| l.contacts.len()).sum());
+                    lead.push((*v, *y));
+                    lead.len() - 1
+                }
+            };
+            of_vehicle.push(li);
+            of_contact.extend((0..v.contacts.len()).map(|k| first_contact[li] + k));
+        }
+        Twins { lead, of_vehicle, of_contact }
+    }
+
+    /// The full system's contact forces from the lead system's.
+    fn forces(&self, lead: &[f64], full: &mut [f64]) {
+        for (f, &l) in full.iter_mut().zip(&self.of_contact) {
+            *f = lead[l];
+        }
+    }
+
+    /// Hands the approach over to the full system: every vehicle takes its lead's state and
+    /// tyre modes, and the lead's contact events are logged for every twin (in time order).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn expand(&self, lead: &Coupled, full: &Coupled, y_lead: &[f64], y_full: &mut [f64], s_lead: &Scratch, s_full: &mut Scratch, log_lead: ContactLog, log: &mut ContactLog) {
+        let m2 = 2 * full.bridge.modes();
+        for (v, &li) in full.vehicles.iter().zip(&self.of_vehicle) {
+            let from = lead.vehicles[li].offset - m2;
+            y_full[v.offset - m2..v.offset - m2 + 2 * v.n].copy_from_slice(&y_lead[from..from + 2 * v.n]);
+        }
+        for (a, &l) in s_full.airborne.iter_mut().zip(&self.of_contact) {
+            *a = s_lead.airborne[l];
+        }
+        self.forces(&s_lead.p_start, &mut s_full.p_start);
+        let mut events: Vec<(f64, usize, bool)> = Vec::new();
+        for &(t, l, lifted) in &log_lead.events {
+            for (g, _) in self.of_contact.iter().enumerate().filter(|(_, &c)| c == l) {
+                events.push((t, g, lifted));
+                if lifted && log.inside(t) {
+                    log.separations += 1;
+                }
+            }
+        }
+        events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        log.events.extend(events);
+        log.airborne_s += log_lead.airborne_s;
+        log.unresolved_steps += log_lead.unresolved_steps;
+    }
 }
 
 /// Static contact forces (flat road) and their positions behind the front contact.
@@ -172,12 +240,18 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
     let x0 = -c.approach_m;
     let sys = Coupled::new(b, &c.vehicles, c.profile, c.speed_m_s, x0)?;
     let mut y = vec![0.0; sys.dim()];
+    // Off the bridge, vehicles of the same model move identically (they start together on the
+    // one profile under every wheel), so the approach integrates each model once ([`Twins`]).
+    let twins = Twins::of(&c.vehicles);
+    let lead = Coupled::new(b, &twins.lead, c.profile, c.speed_m_s, x0)?;
+    let alone = Alone(&lead);
+    let mut y_alone = vec![0.0; alone.dim()];
     // Static equilibrium on the approach.
-    for (vi, (v, _)) in c.vehicles.iter().enumerate() {
+    for (vi, (v, _)) in twins.lead.iter().enumerate() {
         let u: Vec<f64> = v.contacts.iter().map(|ct| super::system::road_at(c.profile, x0 + ct.x_m).0).collect();
         let (q, _) = v.equilibrium(&u);
-        let off = sys.vehicles[vi].offset;
-        y[off..off + v.dofs()].copy_from_slice(q.as_slice());
+        let off = lead.vehicles[vi].offset - 2 * m;
+        y_alone[off..off + v.dofs()].copy_from_slice(q.as_slice());
     }
     let t_end = (c.approach_m + b.span_m + length) / c.speed_m_s + c.free_vibration_s;
     let steps = (t_end / c.dt_s).ceil() as usize;
@@ -203,11 +277,12 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
     // The vehicles alone while every stage of the step is before the bridge (front contact
     // at x < 0 at the step's end, with half a step to spare).
     let alone_steps = (0..steps).take_while(|&n| x0 + c.speed_m_s * ((n as f64 + 1.5) * c.dt_s) < 0.0).count();
-    let alone = Alone(&sys);
-    let mut stepper = Stepper::new(law, alone.dim(), nc);
+    let mut stepper = Stepper::new(law, alone.dim(), lead.contacts());
+    let (mut s_alone, mut log_alone) = (lead.scratch(), ContactLog::new((t_on, t_off)));
     for n in 0..=steps {
         let t = n as f64 * c.dt_s;
         if n == alone_steps {
+            twins.expand(&lead, &sys, &y_alone, &mut y[2 * m..], &s_alone, &mut s, log_alone.clone(), &mut log);
             stepper = Stepper::new(law, sys.dim(), nc);
         }
         if n >= alone_steps {
@@ -224,7 +299,8 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
         let t_next = (n + 1) as f64 * c.dt_s;
         // The step evaluates the contact forces at its start (t, y_n) into s.p_start.
         if n < alone_steps {
-            stepper.step(&alone, t, c.dt_s, t_next, &mut y[2 * m..], &mut s, &mut log);
+            stepper.step(&alone, t, c.dt_s, t_next, &mut y_alone, &mut s_alone, &mut log_alone);
+            twins.forces(&s_alone.p_start, &mut s.p_start);
         } else {
             stepper.step(&sys, t, c.dt_s, t_next, &mut y, &mut s, &mut log);
         }
@@ -269,7 +345,7 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
                 h.tyre_force_n[i].push(*p);
             }
         }
-        if n % 64 == 0 && !y.iter().all(|v| v.is_finite()) {
+        if n % 64 == 0 && !(y.iter().all(|v| v.is_finite()) && y_alone.iter().all(|v| v.is_finite())) {
             return Err(CoupledError::Diverged { t_s: t });
         }
     }

@@ -21,7 +21,8 @@ pub fn road_at(profile: Option<&Profile>, x: f64) -> (f64, f64) {
     let Some(p) = profile else { return (0.0, 0.0) };
     let n = p.elevation_m.len();
     let t = ((x - p.x0_m) / p.spacing_m).clamp(0.0, (n - 1) as f64);
-    let i = (t.floor() as usize).min(n - 2);
+    // t >= 0 after the clamp, so truncation is the floor (and needs no libm call).
+    let i = (t as usize).min(n - 2);
     let (v, d) = crate::bridge::field::hermite(t - i as f64, p.spacing_m);
     let e = [p.elevation_m[i], p.slope[i], p.elevation_m[i + 1], p.slope[i + 1]];
     (v[0] * e[0] + v[1] * e[1] + v[2] * e[2] + v[3] * e[3], d[0] * e[0] + d[1] * e[1] + d[2] * e[2] + d[3] * e[3])
@@ -34,6 +35,9 @@ pub(crate) struct Wheel {
     /// Tyre: (k, c, sparse wheel row); force: fixed p.
     pub tyre: Option<(f64, f64, Vec<(usize, f64)>)>,
     pub force: f64,
+    /// An earlier contact (of any vehicle) at the same distance behind the front contact: it
+    /// stands on the same road (one profile under every wheel), so its lookup is reused.
+    pub same_road: Option<usize>,
 }
 
 pub(crate) struct Vehicle {
@@ -89,6 +93,7 @@ impl<'a> Coupled<'a> {
         let mut offset = 2 * m;
         let mut out = Vec::new();
         let mut tol = Vec::new();
+        let mut behind: Vec<f64> = Vec::new();
         for (vi, (v, y)) in vehicles.iter().enumerate() {
             let n = v.dofs();
             let minv = if n > 0 { v.mass.clone().try_inverse().ok_or(SystemError::SingularMass { vehicle: vi + 1 })? } else { DMatrix::zeros(0, 0) };
@@ -104,7 +109,9 @@ impl<'a> Coupled<'a> {
                     ContactKind::Tyre { k, .. } => k * CONTACT_TOL_M,
                     ContactKind::Force { .. } => f64::INFINITY,
                 });
-                wheels.push(Wheel { x_m: c.x_m, line, tyre, force });
+                let same_road = behind.iter().position(|x| x.to_bits() == c.x_m.to_bits());
+                behind.push(c.x_m);
+                wheels.push(Wheel { x_m: c.x_m, line, tyre, force, same_road });
             }
             let kc: Vec<(usize, usize, f64, f64)> = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).filter(|&(i, j)| v.stiffness[(i, j)] != 0.0 || v.damping[(i, j)] != 0.0).map(|(i, j)| (i, j, v.stiffness[(i, j)], v.damping[(i, j)])).collect();
             let minv: Vec<(usize, usize, f64)> = flat(&minv).into_iter().enumerate().filter(|(_, v)| *v != 0.0).map(|(k, v)| (k / n, k % n, v)).collect();
@@ -145,9 +152,11 @@ impl<'a> Coupled<'a> {
             }
             for w in &v.wheels {
                 let x = x_front + w.x_m;
-                // The stages at t + dt/2 (and the step's end) repeat positions: reuse.
-                let (r, rp) = match s.road[ci] {
-                    (cx, r, rp) if cx == x => (r, rp),
+                // The stages at t + dt/2 (and the step's end) repeat positions, and the wheels
+                // of an axle share them: reuse.
+                let (r, rp) = match (w.same_road, s.road[ci]) {
+                    (Some(j), _) => (s.road[j].1, s.road[j].2),
+                    (None, (cx, r, rp)) if cx == x => (r, rp),
                     _ => {
                         let (r, rp) = road_at(self.profile, x);
                         s.road[ci] = (x, r, rp);

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use super::bridge::ModalBridge;
 use super::contact::{ContactLaw, ContactLog, Stepper};
 use super::integrate::System;
-use super::run::{crossing_with, Crossing};
+use super::run::{crossing_with, Crossing, Twins};
 use super::system::{Alone, Coupled};
 use crate::road::Profile;
 use crate::vehicle::sprung_mass;
@@ -357,4 +357,44 @@ fn the_vehicles_alone_equal_the_coupled_system_before_the_bridge() {
     assert!(y[..m].iter().all(|v| *v == 0.0), "the bridge moved");
     assert_eq!(y[m..].iter().map(|v| v.to_bits()).collect::<Vec<_>>(), ya.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     assert_eq!(log.events, loga.events);
+}
+
+#[test]
+fn twin_vehicles_integrated_once_equal_the_full_approach() {
+    // Load Case II: two trucks side by side on one profile. The approach integrates one and
+    // copies it (Twins); integrating both must give the same bits, tyre modes and events.
+    let truck = crate::vehicle::truck::hs20().model();
+    let b = ModalBridge::beam(20.0, 3.0e10 * 0.35, 9000.0, 0.02, 3).with_lines(&[1.1, -1.1, 4.7, 2.5]);
+    let p = gentle_profile(256e-6);
+    let vehicles = [(&truck, 0.0), (&truck, 3.6)];
+    let full = Coupled::new(&b, &vehicles, Some(&p), 30.0, -40.0).unwrap();
+    let twins = Twins::of(&vehicles);
+    assert_eq!(twins.lead.len(), 1);
+    let lead = Coupled::new(&b, &twins.lead, Some(&p), 30.0, -40.0).unwrap();
+    let (af, al) = (Alone(&full), Alone(&lead));
+    let (q, _) = truck.equilibrium(&[0.0; 6]);
+    let mut yf = vec![0.0; af.dim()];
+    yf[..11].copy_from_slice(q.as_slice());
+    yf[22..33].copy_from_slice(q.as_slice());
+    let mut yl = yf[..22].to_vec();
+    let (mut sf, mut sl) = (full.scratch(), lead.scratch());
+    let (mut stf, mut stl) = (Stepper::new(ContactLaw::Unilateral, af.dim(), 12), Stepper::new(ContactLaw::Unilateral, al.dim(), 6));
+    let (mut logf, mut logl) = (ContactLog::new((0.0, 10.0)), ContactLog::new((0.0, 10.0)));
+    let dt = 2e-3;
+    for n in 0..600 {
+        let (t, tn) = (n as f64 * dt, (n + 1) as f64 * dt);
+        stf.step(&af, t, dt, tn, &mut yf, &mut sf, &mut logf);
+        stl.step(&al, t, dt, tn, &mut yl, &mut sl, &mut logl);
+    }
+    assert!(logl.separations > 0, "the test should include lift-offs");
+    let (mut y, mut s, mut log) = (vec![f64::NAN; af.dim()], full.scratch(), ContactLog::new((0.0, 10.0)));
+    twins.expand(&lead, &full, &yl, &mut y, &sl, &mut s, logl, &mut log);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&y), bits(&yf));
+    assert_eq!(s.airborne, sf.airborne);
+    assert_eq!(bits(&s.p_start), bits(&sf.p_start));
+    let mut events = logf.events.clone();
+    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    assert_eq!(log.events, events);
+    assert_eq!((log.separations, log.airborne_s.to_bits()), (logf.separations, logf.airborne_s.to_bits()));
 }
