@@ -18,7 +18,6 @@
 use std::f64::consts::PI;
 
 use rustfft::num_complex::Complex64;
-use rustfft::FftPlanner;
 
 use super::class::RoadClass;
 use super::psd::N0;
@@ -40,9 +39,9 @@ pub enum ClassifyError {
 /// Welch's PSD estimate: (n cycle/m, G m3/cycle, segments averaged).
 pub fn welch(y: &[f64], dx: f64, segment_points: usize) -> (Vec<f64>, Vec<f64>, usize) {
     let m = segment_points.min(y.len());
-    let w: Vec<f64> = (0..m).map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / m as f64).cos()).collect();
+    let w: Vec<f64> = (0..m).map(|j| 0.5 - 0.5 * super::fft::cos(2.0 * PI * j as f64 / m as f64)).collect();
     let sw2: f64 = w.iter().map(|v| v * v).sum();
-    let fft = FftPlanner::<f64>::new().plan_fft_forward(m);
+    let fft = super::fft::forward(m);
     let hop = (m / 2).max(1);
     let starts: Vec<usize> = (0..).map(|s| s * hop).take_while(|s| s + m <= y.len()).collect();
     let mut g = vec![0.0; m / 2];

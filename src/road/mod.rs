@@ -4,6 +4,7 @@
 
 mod class;
 pub mod classify;
+pub mod fft;
 pub mod iri;
 pub mod measured;
 pub mod psd;

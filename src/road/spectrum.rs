@@ -4,18 +4,18 @@
 use std::f64::consts::PI;
 
 use rustfft::num_complex::Complex64;
-use rustfft::FftPlanner;
 
+use super::fft;
 use super::psd::N0;
 
 /// One-sided PSD estimate (m3/cycle) of `r` sampled at `dx`, Hann-windowed, at the frequencies
 /// n_m = m / (M dx), m = 1 .. M/2 - 1. Returns (n, G).
 pub fn periodogram(r: &[f64], dx: f64) -> (Vec<f64>, Vec<f64>) {
     let m = r.len();
-    let w: Vec<f64> = (0..m).map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / m as f64).cos()).collect();
+    let w: Vec<f64> = (0..m).map(|j| 0.5 - 0.5 * fft::cos(2.0 * PI * j as f64 / m as f64)).collect();
     let u = w.iter().map(|x| x * x).sum::<f64>() / m as f64;
     let mut buf: Vec<Complex64> = r.iter().zip(&w).map(|(x, w)| Complex64::new(x * w, 0.0)).collect();
-    FftPlanner::<f64>::new().plan_fft_forward(m).process(&mut buf);
+    fft::forward(m).process(&mut buf);
     let scale = 2.0 * dx / (u * m as f64);
     let n = (1..m / 2).map(|k| k as f64 / (m as f64 * dx)).collect();
     let g = (1..m / 2).map(|k| buf[k].norm_sqr() * scale).collect();

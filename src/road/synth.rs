@@ -18,7 +18,9 @@ use std::sync::Arc;
 
 use rand_core::Rng;
 use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
+use rustfft::Fft;
+
+use super::fft::{self, polar};
 
 use super::psd::Psd;
 use crate::rng::uniform;
@@ -66,12 +68,12 @@ pub fn evaluate(spec: &ProfileSpec, theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let dn = psd.dn();
     let a = psd.n_k(0);
     let b: Vec<Complex64> = (0..n)
-        .map(|k| Complex64::from_polar(psd.amplitude(k), theta[k] + 2.0 * PI * k as f64 * dn * spec.x0_m))
+        .map(|k| polar(psd.amplitude(k), theta[k] + 2.0 * PI * k as f64 * dn * spec.x0_m))
         .collect();
     let db: Vec<Complex64> =
         (0..n).map(|k| b[k] * Complex64::new(0.0, 2.0 * PI * psd.n_k(k))).collect();
     let sums = chirp_z(&[b, db], dn * spec.spacing_m, j);
-    let carrier: Vec<Complex64> = (0..j).map(|jj| Complex64::from_polar(1.0, 2.0 * PI * a * (spec.x0_m + jj as f64 * spec.spacing_m))).collect();
+    let carrier: Vec<Complex64> = (0..j).map(|jj| polar(1.0, 2.0 * PI * a * (spec.x0_m + jj as f64 * spec.spacing_m))).collect();
     let elevation = (0..j).map(|jj| (carrier[jj] * sums[0][jj]).re).collect();
     // d/dX of e^{i 2 pi a X} sum_k b_k e^{i 2 pi k dn X}: the carrier's i 2 pi a is folded into
     // n_k = a + k dn, so the slope is Re[carrier * sum_k b_k i 2 pi n_k W^{kj}].
@@ -120,10 +122,8 @@ impl Chirp {
         let len = (n + m - 1).next_power_of_two();
         // q^2 reduced modulo 2/f would lose nothing for exact f, but f is arbitrary, so the
         // phase is formed in f64 directly (q <= 2^20 keeps it exact to ~1e-9 rad).
-        let w: Vec<Complex64> = (0..n.max(m)).map(|q| Complex64::from_polar(1.0, PI * f * (q as f64) * (q as f64))).collect();
-        let mut planner = FftPlanner::<f64>::new();
-        let fwd = planner.plan_fft_forward(len);
-        let inv = planner.plan_fft_inverse(len);
+        let w: Vec<Complex64> = (0..n.max(m)).map(|q| polar(1.0, PI * f * (q as f64) * (q as f64))).collect();
+        let (fwd, inv) = (fft::forward(len), fft::inverse(len));
         let mut kernel = vec![Complex64::new(0.0, 0.0); len];
         for p in 0..m {
             kernel[p] = w[p].conj();
