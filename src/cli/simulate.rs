@@ -24,7 +24,7 @@ use crate::coupled::{History, ModalBridge};
 use crate::pipeline::{Mode, Store, Table, Walk};
 use crate::plot::{self, Chart, Series, COLORS};
 use crate::road::{Profile, ProfileSpec, Psd, RoadClass};
-use crate::study::{self, Cell, Settings};
+use crate::study::{self, Cell, RoadSpec, Settings, WindowSpec};
 use crate::vehicle::{moving_forces, sprung_mass, VehicleModel};
 
 fn bad(msg: String) -> anyhow::Error {
@@ -182,6 +182,7 @@ fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, s: &Settings, brid
             run_out_m: beyond,
             sample_replicates: 0,
             periodogram_points: 64,
+            measured: None,
         },
     };
     if let RoadCase::File { path } = &case.run.road {
@@ -191,13 +192,24 @@ fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, s: &Settings, brid
         let points = crate::config::profile_points(&road, bridge.span_m);
         return Ok(m.crossing_profile(0, x0, road.spacing_m, points));
     }
-    let spec: ProfileSpec = study::spec_of(&road, cell.class, bridge.span_m);
+    let spec: ProfileSpec = study::class_spec(&road, cell.class, bridge.span_m);
     if cell.class == RoadClass::Smooth {
         let psd = Psd { phi_n0: 0.0, ..spec.psd };
-        return Ok(study::profile_of(&ProfileSpec { psd, ..spec }, 0, &cell.id()));
+        return Ok(study::profile_of(&RoadSpec::Synthetic(ProfileSpec { psd, ..spec }), 0, &cell.id()));
     }
     let seed = plan.map(|p| p.seed).context("a rough road needs --config's seed")?;
-    Ok(study::profile_of(&spec, seed, &cell.id()))
+    if let Some(m) = plan.and_then(|p| p.road.measured.as_ref()) {
+        if cell.class != m.class {
+            return Err(bad(format!("run.road_class = {:?}: the road of --config is road.file {:?} (road.source = \"{}\"), of class {:?}; give run.road_class = {:?}", cell.class.name(), m.file, m.source.name(), m.class.name(), m.class.name())));
+        }
+    }
+    // The pipeline's spec of this cell (a window's offset is drawn for the pipeline's grid),
+    // carried to the case's grid: a window keeps its place on the file.
+    let pipeline_road = plan.map(|p| &p.road).unwrap_or(&road);
+    Ok(match study::spec_of(pipeline_road, cell, bridge.span_m, seed) {
+        RoadSpec::Window(w) => study::profile_of(&RoadSpec::Window(WindowSpec { start_m: w.start_m + (spec.x0_m - w.x0_m), x0_m: spec.x0_m, points: spec.points, ..w }), seed, &cell.id()),
+        RoadSpec::Synthetic(p) => study::profile_of(&RoadSpec::Synthetic(ProfileSpec { x0_m: spec.x0_m, points: spec.points, ..p }), seed, &cell.id()),
+    })
 }
 
 pub fn history_chart(h: &History, g: usize, label: &str, speed_kmh: f64, road: &str) -> Chart {

@@ -15,6 +15,9 @@ pub struct RawDesign {
     pub validation_bridges: Vec<u32>,
     pub load_cases: Vec<u8>,
     pub speeds_kmh: Vec<f64>,
+    /// Required for synthetic roads; with a measured road (`road.source`), left out or the
+    /// estimated class.
+    #[serde(default)]
     pub road_classes: Vec<RoadClass>,
     pub replicates: u32,
 }

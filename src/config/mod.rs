@@ -17,6 +17,7 @@ mod modes;
 mod parse;
 mod plan;
 mod road;
+mod road_source;
 mod statistics;
 mod vehicle;
 
@@ -29,5 +30,6 @@ pub use figures::FiguresPlan;
 pub use modes::ModesPlan;
 pub use plan::{Plan, RawConfig};
 pub use road::{profile_points, profile_x0_m, RoadPlan};
+pub use road_source::{FileFormat, MeasuredRoad, Source, Window};
 pub use statistics::StatisticsPlan;
 pub use vehicle::VehiclePlan;

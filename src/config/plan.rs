@@ -16,6 +16,7 @@ use super::limits::{Limits, RawLimits};
 use super::modes::{ModesPlan, RawModes};
 use super::parse;
 use super::road::{self, RawRoad, RoadPlan};
+use super::road_source;
 use super::statistics::{RawStatistics, StatisticsPlan};
 use super::vehicle::{RawVehicle, VehiclePlan};
 use super::ConfigError;
@@ -64,10 +65,12 @@ impl Plan {
         Self::parse(&parse::read(path)?, path)
     }
 
-    /// Parses and validates configuration text (`path` only names it in errors).
+    /// Parses and validates configuration text (`path` names it in errors, and its folder is
+    /// where `road.file` is found).
     pub fn parse(text: &str, path: &Path) -> Result<Plan, ConfigError> {
         let raw: RawConfig = parse::parse_raw(text, path)?;
-        Self::check(raw).map_err(|e| e.at(path))
+        let base = path.parent().unwrap_or(Path::new(""));
+        Self::check(raw, base).map_err(|e| e.at(path))
     }
 
     pub fn bridge(&self, id: u32) -> Option<&Bridge> {
@@ -75,15 +78,21 @@ impl Plan {
     }
 
     /// The tables' checks, each given the checked tables it needs; the first error wins.
-    fn check(raw: RawConfig) -> Result<Plan, Invalid> {
+    fn check(mut raw: RawConfig, base: &Path) -> Result<Plan, Invalid> {
         if raw.seed > i64::MAX as u64 {
             return Err(invalid("seed", raw.seed, "must be at most 9223372036854775807"));
         }
         let bridges = bridges::check(&raw.bridge_defaults, &raw.bridges)?;
         let modes = ModesPlan::try_from(raw.modes)?;
         let ids: Vec<u32> = bridges.iter().map(|b| b.id).collect();
+        // A measured road is read first: its estimated class is the design's one class.
+        let source = raw.road.take_source();
+        let measured = road_source::load(&source, base, &raw.road.ladder(), raw.road.convention_name())?;
+        if let Some(m) = &measured {
+            road_source::design_classes(&mut raw.design.road_classes, m, raw.road.convention_name())?;
+        }
         let design = design::check(raw.design, &ids)?;
-        let road = road::check(raw.road, &design.road_classes)?;
+        let road = road::check(raw.road, &design.road_classes, measured)?;
         let coupled = coupled::check(raw.coupled, &design.load_cases)?;
         let vehicle = VehiclePlan::try_from(raw.vehicle)?;
         let limits = Limits::try_from(raw.limits)?;
@@ -92,6 +101,10 @@ impl Plan {
         coupled::check_step(&coupled, road.n2_cycle_per_m, &design.speeds_kmh, vehicle_hz)?;
         let spans: Vec<(u32, f64)> = bridges.iter().filter(|b| design.main_bridges.contains(&b.id) || design.validation_bridges.contains(&b.id)).map(|b| (b.id, b.span_m)).collect();
         road::check_periodogram(&road, &spans)?;
+        if let Some(m) = &road.measured {
+            let needs: Vec<(u32, f64, f64)> = spans.iter().map(|(id, s)| (*id, *s, (road::profile_points(&road, *s) - 1) as f64 * road.spacing_m)).collect();
+            road_source::check_windows(m, road::profile_x0_m(&road), &needs, design.replicates)?;
+        }
         let length = vehicle.truck.model().length_m();
         road::check_vehicle_length(&road, length)?;
         let statistics = StatisticsPlan::try_from(raw.statistics)?;

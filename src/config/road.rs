@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use super::checker::{invalid, num, one_of, Invalid};
+use super::road_source::{FileFormat, MeasuredRoad, RawSource, Source, Window};
 use crate::road::{Convention, RoadClass};
 
 /// How `phi(n0)` is found per class: a convention of the road room, or `phi_n0_m3`.
@@ -58,6 +59,54 @@ pub struct RawRoad {
     pub sample_replicates: u32,
     /// Points of the Hann-windowed periodogram in `profiles_stats.parquet` (a power of two).
     pub periodogram_points: u32,
+    /// `synthetic` (default), `file` or `matched`: see `road_source.rs`.
+    #[serde(default)]
+    pub source: Option<Source>,
+    /// The measured profile of `file` and `matched`, relative to the configuration's folder.
+    #[serde(default)]
+    pub file: Option<String>,
+    #[serde(default)]
+    pub format: Option<FileFormat>,
+    #[serde(default)]
+    pub track: Option<i64>,
+    #[serde(default)]
+    pub window: Option<Window>,
+    #[serde(default)]
+    pub fit_n_lo_cycle_per_m: Option<f64>,
+    #[serde(default)]
+    pub fit_n_hi_cycle_per_m: Option<f64>,
+    #[serde(default)]
+    pub welch_segment_m: Option<f64>,
+}
+
+impl RawRoad {
+    /// The keys of a measured road, taken out of the table.
+    pub fn take_source(&mut self) -> RawSource {
+        RawSource {
+            source: self.source.take(),
+            file: self.file.take(),
+            format: self.format.take(),
+            track: self.track.take(),
+            window: self.window.take(),
+            fit_n_lo_cycle_per_m: self.fit_n_lo_cycle_per_m.take(),
+            fit_n_hi_cycle_per_m: self.fit_n_hi_cycle_per_m.take(),
+            welch_segment_m: self.welch_segment_m.take(),
+        }
+    }
+
+    /// The class ladder a measured road is placed on: the convention's classes, or the
+    /// explicit `phi_n0_m3` table.
+    pub fn ladder(&self) -> Vec<(RoadClass, f64)> {
+        match self.convention.convention() {
+            Some(c) => RoadClass::ROUGH.iter().map(|k| (*k, c.phi_n0(*k))).collect(),
+            None => self.phi_n0_m3.iter().map(|(k, v)| (*k, *v)).collect(),
+        }
+    }
+
+    /// The convention as written, for messages.
+    pub fn convention_name(&self) -> &'static str {
+        RawConvention::NAMES.iter().find(|(_, c)| *c == self.convention).map_or("", |(n, _)| n)
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -74,6 +123,10 @@ pub struct RoadPlan {
     pub run_out_m: f64,
     pub sample_replicates: u32,
     pub periodogram_points: usize,
+    /// A measured road (`road.source = "file"` or `"matched"`); absent (and not serialised,
+    /// so synthetic studies keep their keys) for `synthetic`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured: Option<MeasuredRoad>,
 }
 
 /// First grid point of a case's profile: the front axle starts `approach_m` before the bridge
@@ -89,7 +142,8 @@ pub fn profile_points(road: &RoadPlan, span_m: f64) -> usize {
 
 /// Checks the road table for the design's road classes (`classes`, from `[design]`): the
 /// classes that need a `phi(n0)`.
-pub fn check(r: RawRoad, classes: &[RoadClass]) -> Result<RoadPlan, Invalid> {
+/// `measured` is the road of `road.file`, already read (`road_source::load`).
+pub fn check(r: RawRoad, classes: &[RoadClass], measured: Option<MeasuredRoad>) -> Result<RoadPlan, Invalid> {
     let convention = r.convention.convention();
     let mut phi = BTreeMap::new();
     for c in classes {
@@ -141,6 +195,7 @@ pub fn check(r: RawRoad, classes: &[RoadClass]) -> Result<RoadPlan, Invalid> {
         run_out_m: run_out,
         sample_replicates: r.sample_replicates,
         periodogram_points: pts as usize,
+        measured,
     })
 }
 
@@ -177,7 +232,7 @@ mod tests {
 
     fn road(text: &str) -> Result<RoadPlan, String> {
         let raw: RawRoad = toml::from_str(text).map_err(|e| e.message().to_string())?;
-        check(raw, &CLASSES).map_err(|e| e.to_string())
+        check(raw, &CLASSES, None).map_err(|e| e.to_string())
     }
 
     #[test]

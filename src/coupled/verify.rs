@@ -227,7 +227,7 @@ fn fe_bridge(cutoff_hz: f64) -> ModalBridge {
 
 fn rough_profile() -> crate::road::Profile {
     use crate::road::{ProfileSpec, Psd};
-    let spec = ProfileSpec { psd: Psd { phi_n0: 64e-6, n1: 0.01, n2: 3.0, bands: 500 }, x0_m: -45.0, spacing_m: 0.05, points: 2000 };
+    let spec = ProfileSpec { psd: Psd { phi_n0: 64e-6, n1: 0.01, n2: 3.0, bands: 500, w: 2.0 }, x0_m: -45.0, spacing_m: 0.05, points: 2000 };
     crate::road::synthesize(&spec, &mut crate::rng::stream(3, "profiles", "verify-rough"))
 }
 

@@ -292,7 +292,7 @@ fn a_sprung_mass_thrown_off_a_bump_on_a_beam_matches_an_independent_solution() {
 
 fn gentle_profile(phi: f64) -> Profile {
     use crate::road::{ProfileSpec, Psd};
-    let spec = ProfileSpec { psd: Psd { phi_n0: phi, n1: 0.01, n2: 3.0, bands: 500 }, x0_m: -45.0, spacing_m: 0.05, points: 2000 };
+    let spec = ProfileSpec { psd: Psd { phi_n0: phi, n1: 0.01, n2: 3.0, bands: 500, w: 2.0 }, x0_m: -45.0, spacing_m: 0.05, points: 2000 };
     crate::road::synthesize(&spec, &mut crate::rng::stream(3, "profiles", "verify-gentle"))
 }
 

@@ -261,7 +261,7 @@ mod tests {
         let method = Method { segment_m: 100.0, n_lo_cycle_per_m: 0.05, n_hi_cycle_per_m: 2.0 };
         let ladder: Vec<(RoadClass, f64)> = RoadClass::ROUGH.iter().map(|c| (*c, Convention::Iso8608.phi_n0(*c))).collect();
         let draw = |gd: f64, name: &str| {
-            let psd = Psd { phi_n0: gd * (ISO_N0 / N0).powi(2), n1: 0.01, n2: 3.0, bands: 1000 };
+            let psd = Psd { phi_n0: gd * (ISO_N0 / N0).powi(2), n1: 0.01, n2: 3.0, bands: 1000, w: 2.0 };
             let spec = ProfileSpec { psd, x0_m: 0.0, spacing_m: 0.05, points: 12001 };
             let p = synthesize(&spec, &mut stream(11, "classify-test", name));
             classify(&p.elevation_m, 0.05, method, &ladder).unwrap().0

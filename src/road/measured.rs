@@ -329,13 +329,54 @@ impl Measured {
     /// corners within one grid spacing.
     pub fn crossing_profile(&self, k: usize, x0_m: f64, spacing_m: f64, points: usize) -> Profile {
         let elevation_m: Vec<f64> = (0..points).map(|j| self.elevation_at(k, x0_m + j as f64 * spacing_m)).collect();
-        let slope = (0..points)
+        let slope = centred_slope(&elevation_m, spacing_m);
+        Profile { x0_m, spacing_m, elevation_m, slope }
+    }
+}
+
+/// The slope at each grid point: the centred difference of the samples (the mean of the
+/// slopes of the piecewise-linear interpolant on either side), one-sided at the ends.
+fn centred_slope(elevation_m: &[f64], spacing_m: f64) -> Vec<f64> {
+    let points = elevation_m.len();
+    (0..points)
+        .map(|j| {
+            let (a, b) = (j.saturating_sub(1), (j + 1).min(points - 1));
+            if a == b { 0.0 } else { (elevation_m[b] - elevation_m[a]) / ((b - a) as f64 * spacing_m) }
+        })
+        .collect()
+}
+
+impl Uniform {
+    /// A window of the track: `points` grid points `spacing_m` apart from `start_m` (in the
+    /// file's coordinates). Where the grid falls on the file's samples (the start on a sample,
+    /// `spacing_m` a whole multiple of the file's spacing, both to 1e-9 of a sample) the
+    /// window's values are the file's samples exactly; elsewhere the file is interpolated
+    /// linearly (error: the file's curvature x h^2 / 8 at most, h its spacing). Zero outside the
+    /// file. The slope is the centred difference of the window's values (as
+    /// [`Measured::crossing_profile`]). The profile's x0 is `start_m`: the caller puts it in
+    /// bridge coordinates.
+    pub fn window(&self, start_m: f64, spacing_m: f64, points: usize) -> Profile {
+        let (h, n) = (self.spacing_m, self.elevation_m.len());
+        let s0 = (start_m - self.x0_m) / h;
+        let r = spacing_m / h;
+        let exact = (s0 - s0.round()).abs() < 1e-9 && (r - r.round()).abs() < 1e-9 && r.round() >= 1.0 && s0.round() >= 0.0;
+        let z = &self.elevation_m;
+        let elevation_m: Vec<f64> = (0..points)
             .map(|j| {
-                let (a, b) = (j.saturating_sub(1), (j + 1).min(points - 1));
-                if a == b { 0.0 } else { (elevation_m[b] - elevation_m[a]) / ((b - a) as f64 * spacing_m) }
+                if exact {
+                    return z.get(s0.round() as usize + j * r.round() as usize).copied().unwrap_or(0.0);
+                }
+                let s = s0 + j as f64 * r;
+                if !(s >= -1e-9 && s <= (n - 1) as f64 + 1e-9) {
+                    return 0.0;
+                }
+                let i = (s.floor().max(0.0) as usize).min(n.saturating_sub(2));
+                let t = (s - i as f64).clamp(0.0, 1.0);
+                if n == 1 { z[0] } else { z[i] + t * (z[i + 1] - z[i]) }
             })
             .collect();
-        Profile { x0_m, spacing_m, elevation_m, slope }
+        let slope = centred_slope(&elevation_m, spacing_m);
+        Profile { x0_m: start_m, spacing_m, elevation_m, slope }
     }
 }
 
@@ -454,5 +495,25 @@ mod tests {
         // Between grid points on a straight piece, the crossing's Hermite interpolation is exact.
         let (z, dz) = crate::coupled::system::road_at(Some(&p), 10.4321);
         assert!((z - 0.004321 * 2.0).abs() < 1e-12 && (dz - 0.02).abs() < 1e-9, "{z} {dz}");
+    }
+
+    #[test]
+    fn a_window_is_the_file_exactly_on_its_grid_and_interpolated_off_it() {
+        let m = read_csv(&(0..101).fold("x_m,elevation_m\n".to_string(), |s, j| format!("{s}{},{}\n", -2.5 + j as f64 * 0.05, ((j * j) % 17) as f64 * 1e-3))).unwrap();
+        let u = m.uniform(0).unwrap();
+        // On the grid: the samples themselves, bit for bit.
+        let w = u.window(u.x0_m + 7.0 * u.spacing_m, 0.05, 40);
+        assert!(w.elevation_m.iter().enumerate().all(|(j, z)| z.to_bits() == u.elevation_m[7 + j].to_bits()));
+        assert!((w.slope[3] - (u.elevation_m[11] - u.elevation_m[9]) / 0.1).abs() < 1e-12);
+        // A grid of twice the spacing takes every other sample.
+        let w2 = u.window(u.x0_m, 0.1, 20);
+        assert!(w2.elevation_m.iter().enumerate().all(|(j, z)| *z == u.elevation_m[2 * j]));
+        // Off the grid: the linear interpolant, and zero beyond the file.
+        let w3 = u.window(u.x0_m + 0.025, 0.05, 101);
+        for j in 0..99 {
+            let want = 0.5 * (u.elevation_m[j] + u.elevation_m[j + 1]);
+            assert!((w3.elevation_m[j] - want).abs() < 1e-15, "{j}");
+        }
+        assert_eq!(w3.elevation_m[100], 0.0);
     }
 }

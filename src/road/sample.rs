@@ -27,7 +27,7 @@ pub const JOINT_STEP_M: f64 = 0.012;
 pub fn sample() -> Vec<(f64, f64)> {
     let (x0, dx, points) = (-300.0, 0.05, 12001);
     debug_assert_eq!(x0, -6000.0 * dx);
-    let psd = Psd { phi_n0: GD_N0_M3 * (0.1 / super::psd::N0).powi(2), n1: 0.01, n2: 3.0, bands: 1000 };
+    let psd = Psd { phi_n0: GD_N0_M3 * (0.1 / super::psd::N0).powi(2), n1: 0.01, n2: 3.0, bands: 1000, w: 2.0 };
     let spec = ProfileSpec { psd, x0_m: x0, spacing_m: dx, points };
     let p = synthesize(&spec, &mut crate::rng::stream(2010, "data", "measured-class-d"));
     (0..points)

@@ -119,7 +119,7 @@ mod tests {
     use crate::rng::stream;
 
     fn spec(phi_n0: f64, bands: usize, points: usize) -> ProfileSpec {
-        ProfileSpec { psd: Psd { phi_n0, n1: 0.01, n2: 3.0, bands }, x0_m: -45.0, spacing_m: 0.05, points }
+        ProfileSpec { psd: Psd { phi_n0, n1: 0.01, n2: 3.0, bands, w: 2.0 }, x0_m: -45.0, spacing_m: 0.05, points }
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //! `airborne_fraction`, `separations` (tyre statistics while a wheel is on the bridge).
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -19,8 +20,10 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Design, Plan};
 use crate::coupled::{check_step, History, ModalBridge};
 use crate::pipeline::{CaseSpec, Column, Ctx, Output, Stage, StageError, Table};
+use crate::road::measured::Uniform;
+use crate::road::psd::PAPER_W;
 use crate::road::{Profile, ProfileSpec, Psd};
-use crate::study::{self, cells, modal_bridge, read_bridge, Cell, Settings};
+use crate::study::{self, cells, modal_bridge, read_bridge, Cell, RoadSpec, Settings, WindowSpec};
 use crate::vehicle::{TruckSpec, VehicleModel};
 
 pub const ID: &str = "coupled";
@@ -63,17 +66,45 @@ struct BridgeHashes {
     spectrum: String,
 }
 
-/// The profile part of a case key: everything that regenerates the profile.
+/// The profile part of a case key: everything that regenerates the profile. Synthetic and
+/// matched profiles: the seed, the PSD (the waviness only where it is not Eq. 4's 2, so the
+/// paper's keys are unchanged) and the grid; a window of a measured profile: the file's content
+/// hash, its track, the offset and the grid (no seed: the offset is the draw).
 #[derive(Debug, Clone, Serialize)]
-struct ProfileKey {
-    seed: u64,
-    phi_n0: f64,
-    n1: f64,
-    n2: f64,
-    bands: usize,
-    x0_m: f64,
-    spacing_m: f64,
-    points: usize,
+#[serde(untagged)]
+enum ProfileKey {
+    Synthetic {
+        seed: u64,
+        phi_n0: f64,
+        n1: f64,
+        n2: f64,
+        bands: usize,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        w: Option<f64>,
+        x0_m: f64,
+        spacing_m: f64,
+        points: usize,
+    },
+    Window { file_blake3: String, track: usize, start_m: f64, x0_m: f64, spacing_m: f64, points: usize },
+}
+
+impl ProfileKey {
+    fn of(spec: &RoadSpec, seed: u64) -> ProfileKey {
+        match spec {
+            RoadSpec::Synthetic(s) => ProfileKey::Synthetic {
+                seed,
+                phi_n0: s.psd.phi_n0,
+                n1: s.psd.n1,
+                n2: s.psd.n2,
+                bands: s.psd.bands,
+                w: (s.psd.w != PAPER_W).then_some(s.psd.w),
+                x0_m: s.x0_m,
+                spacing_m: s.spacing_m,
+                points: s.points,
+            },
+            RoadSpec::Window(w) => ProfileKey::Window { file_blake3: w.file_blake3.clone(), track: w.track, start_m: w.start_m, x0_m: w.x0_m, spacing_m: w.spacing_m, points: w.points },
+        }
+    }
 }
 
 /// A crossing's cache key: exactly what its result depends on.
@@ -89,17 +120,36 @@ struct CaseKey<'a> {
     settings: &'a Settings,
 }
 
-fn spec_row(t: &Table, i: usize) -> Result<(ProfileSpec, u64), StageError> {
+/// The measured track of the `profiles` stage's `road` artifact (a study on a file road).
+fn road_data(t: &Table) -> Result<Arc<Uniform>, StageError> {
+    let (x0, dx) = (t.f64s("x0_m")?, t.f64s("spacing_m")?);
+    if x0.is_empty() {
+        return Err(StageError::failed("the profiles stage's road artifact is empty"));
+    }
+    Ok(Arc::new(Uniform { x0_m: x0[0], spacing_m: dx[0], elevation_m: t.f64s("elevation_m")?.to_vec(), resampled: false, gaps: Vec::new() }))
+}
+
+/// Row `i` of the profiles stage's `specs`: the crossing's road and seed. Rows of a file
+/// road (column `source` = "file") are windows of `data`.
+fn spec_row(t: &Table, i: usize, data: Option<&Arc<Uniform>>) -> Result<(RoadSpec, u64), StageError> {
     let f = |c: &str| -> Result<f64, StageError> { Ok(t.f64s(c)?[i]) };
     let k = |c: &str| -> Result<i64, StageError> { Ok(t.i64s(c)?[i]) };
+    let seed = k("seed")? as u64;
+    let source = if t.column("source").is_ok() { t.strs("source")?[i].clone() } else { "synthetic".to_string() };
+    if source == "file" {
+        let data = data.ok_or_else(|| StageError::failed("a file road's specs without the profiles stage's road artifact"))?;
+        let w = WindowSpec { file_blake3: t.strs("file_blake3")?[i].clone(), track: k("track")? as usize, start_m: f("start_m")?, x0_m: f("x0_m")?, spacing_m: f("spacing_m")?, points: k("points")? as usize, data: data.clone() };
+        return Ok((RoadSpec::Window(w), seed));
+    }
+    let w = if t.column("w").is_ok() { f("w")? } else { PAPER_W };
     Ok((
-        ProfileSpec {
-            psd: Psd { phi_n0: f("phi_n0_m3")?, n1: f("n1_cycle_per_m")?, n2: f("n2_cycle_per_m")?, bands: k("bands")? as usize },
+        RoadSpec::Synthetic(ProfileSpec {
+            psd: Psd { phi_n0: f("phi_n0_m3")?, n1: f("n1_cycle_per_m")?, n2: f("n2_cycle_per_m")?, bands: k("bands")? as usize, w },
             x0_m: f("x0_m")?,
             spacing_m: f("spacing_m")?,
             points: k("points")? as usize,
-        },
-        k("seed")? as u64,
+        }),
+        seed,
     ))
 }
 
@@ -119,6 +169,8 @@ impl Stage<Plan> for Coupled {
         let specs = ctx.table("profiles", "specs")?;
         let ids = specs.strs("case")?;
         let row_of: BTreeMap<&str, usize> = ids.iter().enumerate().map(|(i, s)| (s.as_str(), i)).collect();
+        let file_road = specs.column("source").is_ok() && specs.strs("source")?.iter().any(|s| s == "file");
+        let data = if file_road { Some(road_data(&ctx.table("profiles", "road")?)?) } else { None };
         // Each bridge and load case, prepared once and shared by its cases.
         let mut keys = Vec::new();
         for b in plan.design.bridges() {
@@ -150,9 +202,9 @@ impl Stage<Plan> for Coupled {
         for c in &cases {
             let id = c.id();
             let row = *row_of.get(id.as_str()).ok_or_else(|| StageError::failed(format!("case {id} has no profile")))?;
-            let (spec, seed) = spec_row(&specs, row)?;
+            let (spec, seed) = spec_row(&specs, row, data.as_ref())?;
             let (_, bridge_hashes) = &bridges[&(c.bridge, c.load_case)];
-            let profile = ProfileKey { seed, phi_n0: spec.psd.phi_n0, n1: spec.psd.n1, n2: spec.psd.n2, bands: spec.psd.bands, x0_m: spec.x0_m, spacing_m: spec.spacing_m, points: spec.points };
+            let profile = ProfileKey::of(&spec, seed);
             let key = CaseKey { case: id.clone(), bridge: bridge_hashes, load_case: c.load_case, lanes: plan.settings.lanes(c.load_case), speed_kmh: c.speed_kmh, profile, truck: &plan.truck, settings: &plan.settings };
             case_specs.push(CaseSpec::new(id, &key)?);
             profiles.push((spec, seed));

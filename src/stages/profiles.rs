@@ -5,14 +5,20 @@
 //! profiles themselves: 9 800 profiles would be ~150 MB, and regenerating one by FFT takes a
 //! fraction of a millisecond. `coupled` calls [`profile_of`] with a row of `specs`. Both lanes
 //! of Load Case II and both wheel tracks of a truck use the case's one profile (paper §5).
+//!
+//! On a measured road (`road.source = "file"`) a row of `specs` is a window: the file's content
+//! hash, the track, the offset (`start_m`, the file's x at the window's start) and the grid; the
+//! columns `source`, `w`, `file_blake3`, `track` and `start_m` are added, and the file's track on
+//! its uniform grid is the artifact `road` (read by `coupled`). Matched rows carry the fitted
+//! PSD (`phi_n0_m3` at n0 = 1/(2 pi), `w`). Synthetic studies write the columns they always did.
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::config::{Design, Plan, RoadPlan};
+use crate::config::{Design, Plan, RoadPlan, Source};
 use crate::pipeline::{Column, Ctx, Output, Stage, StageError, Table};
 use crate::road::{spectrum, Profile, ProfileSpec, Psd, RoadClass};
-use crate::study::{cells, profile_of, spec_of, Cell};
+use crate::study::{cells, profile_of, spec_of, Cell, RoadSpec};
 
 pub const ID: &str = "profiles";
 
@@ -39,8 +45,8 @@ impl Params {
     }
 
     /// The spec of one crossing's profile.
-    pub fn spec(&self, c: &Cell) -> ProfileSpec {
-        spec_of(&self.road, c.class, self.span(c.bridge))
+    pub fn spec(&self, c: &Cell) -> RoadSpec {
+        spec_of(&self.road, c, self.span(c.bridge), self.seed)
     }
 }
 
@@ -59,18 +65,39 @@ impl Stage<Plan> for Profiles {
         if cases.is_empty() {
             return Err(StageError::failed("the design has no crossings"));
         }
-        let specs: Vec<ProfileSpec> = cases.iter().map(|c| plan.spec(c)).collect();
-        Ok(vec![
+        let specs: Vec<RoadSpec> = cases.iter().map(|c| plan.spec(c)).collect();
+        let mut out = vec![
             Output::table("specs", &specs_table(plan, &cases, &specs), None)?,
             Output::table("sample", &sample_table(plan, &cases, &specs), Some("profiles_sample.parquet"))?,
             Output::table("stats", &stats_table(plan, &cases, &specs), Some("profiles_stats.parquet"))?,
-        ])
+        ];
+        if let Some(m) = plan.road.measured.as_ref().filter(|m| m.source == Source::File) {
+            let u = &m.profile;
+            let n = u.elevation_m.len();
+            let t = Table::new().with("x0_m", Column::F64(vec![u.x0_m; n])).with("spacing_m", Column::F64(vec![u.spacing_m; n])).with("elevation_m", Column::F64(u.elevation_m.clone()));
+            out.push(Output::table("road", &t, None)?);
+        }
+        Ok(out)
     }
 }
 
-fn specs_table(plan: &Params, cases: &[Cell], specs: &[ProfileSpec]) -> Table {
+/// The PSD columns of a row: the PSD of a synthetic or matched profile; for a window the fit
+/// of the file (for information: a window's key holds its hash and offset, not these).
+fn psd_of(plan: &Params, s: &RoadSpec) -> (Psd, f64, f64, usize) {
+    match s {
+        RoadSpec::Synthetic(p) => (p.psd, p.x0_m, p.spacing_m, p.points),
+        RoadSpec::Window(w) => {
+            let r = &plan.road;
+            let psd = r.measured.as_ref().map_or(Psd { phi_n0: 0.0, n1: r.n1_cycle_per_m, n2: r.n2_cycle_per_m, bands: r.bands, w: 2.0 }, |m| m.matched_psd(r.n1_cycle_per_m, r.n2_cycle_per_m, r.bands));
+            (psd, w.x0_m, w.spacing_m, w.points)
+        }
+    }
+}
+
+fn specs_table(plan: &Params, cases: &[Cell], road_specs: &[RoadSpec]) -> Table {
+    let specs: Vec<ProfileSpec> = road_specs.iter().map(|s| psd_of(plan, s)).map(|(psd, x0_m, spacing_m, points)| ProfileSpec { psd, x0_m, spacing_m, points }).collect();
     let f = |g: fn(&ProfileSpec) -> f64| Column::F64(specs.iter().map(g).collect());
-    Table::new()
+    let t = Table::new()
         .with("case", Column::Str(cases.iter().map(Cell::id).collect()))
         .with("bridge", Column::I64(cases.iter().map(|c| c.bridge as i64).collect()))
         .with("load_case", Column::I64(cases.iter().map(|c| c.load_case as i64).collect()))
@@ -84,12 +111,19 @@ fn specs_table(plan: &Params, cases: &[Cell], specs: &[ProfileSpec]) -> Table {
         .with("bands", Column::I64(specs.iter().map(|s| s.psd.bands as i64).collect()))
         .with("x0_m", f(|s| s.x0_m))
         .with("spacing_m", f(|s| s.spacing_m))
-        .with("points", Column::I64(specs.iter().map(|s| s.points as i64).collect()))
+        .with("points", Column::I64(specs.iter().map(|s| s.points as i64).collect()));
+    let Some(m) = &plan.road.measured else { return t };
+    let win = |s: &RoadSpec| if let RoadSpec::Window(w) = s { w.start_m } else { f64::NAN };
+    t.with("source", Column::Str(vec![m.source.name().to_string(); cases.len()]))
+        .with("w", f(|s| s.psd.w))
+        .with("file_blake3", Column::Str(vec![m.file_blake3.clone(); cases.len()]))
+        .with("track", Column::I64(vec![m.track as i64; cases.len()]))
+        .with("start_m", Column::F64(road_specs.iter().map(win).collect()))
 }
 
 /// The first `road.sample_replicates` profiles of each class, for the first bridge, load case
 /// and speed of the design.
-fn sample_table(plan: &Params, cases: &[Cell], specs: &[ProfileSpec]) -> Table {
+fn sample_table(plan: &Params, cases: &[Cell], specs: &[RoadSpec]) -> Table {
     let first = cases[0];
     let (mut class, mut rep, mut x, mut z) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (c, s) in cases.iter().zip(specs) {
@@ -157,28 +191,47 @@ pub fn class_stats(profiles: &[Profile], points: usize, n1: f64, n2: f64) -> Cla
     ClassStats { profiles: per.len(), measured_variance: var, variance_se: sd / k.sqrt(), mean, exponent, fitted_phi_n0, fit_lo: lo, fit_hi: hi }
 }
 
-fn stats_table(plan: &Params, cases: &[Cell], specs: &[ProfileSpec]) -> Table {
+/// Per class: the ensemble's variance against the PSD's (synthetic and matched: the integral
+/// of the PSD over [n1, n2], Eq. 3's discrete sum), its mean, and a power-law fit of the
+/// averaged periodogram. For windows of a file the target is the file's own variance about its
+/// mean (`target_variance_m2`; `discrete_variance_m2` is NaN): each window's mean square about
+/// the file's mean estimates it (windows of a uniform offset cover the file's ends less often,
+/// so this is a check that the windows are the file's, within the spread between windows);
+/// `phi_n0_m3` and the fit are the file's PSD fit against the windows' periodogram.
+fn stats_table(plan: &Params, cases: &[Cell], specs: &[RoadSpec]) -> Table {
     let classes: Vec<RoadClass> = plan.design.road_classes.clone();
     let mut rows = Vec::new();
     for class in &classes {
         let idx: Vec<usize> = (0..cases.len()).filter(|&i| cases[i].class == *class).collect();
-        let profiles: Vec<Profile> =
+        let mut profiles: Vec<Profile> =
             idx.par_iter().map(|&i| profile_of(&specs[i], plan.seed, &cases[i].id())).collect();
-        let psd = specs[idx[0]].psd;
+        let psd = psd_of(plan, &specs[idx[0]]).0;
+        if let RoadSpec::Window(w) = &specs[idx[0]] {
+            let z = &w.data.elevation_m;
+            let mean = z.iter().sum::<f64>() / z.len() as f64;
+            let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64;
+            for p in &mut profiles {
+                p.elevation_m.iter_mut().for_each(|v| *v -= mean);
+            }
+            let s = class_stats(&profiles, plan.road.periodogram_points, psd.n1, psd.n2);
+            rows.push((class.name().to_string(), psd, s, Some(var)));
+            continue;
+        }
         let s = if psd.phi_n0 > 0.0 {
             class_stats(&profiles, plan.road.periodogram_points, psd.n1, psd.n2)
         } else {
             ClassStats { profiles: profiles.len(), measured_variance: 0.0, variance_se: 0.0, mean: 0.0, exponent: f64::NAN, fitted_phi_n0: 0.0, fit_lo: f64::NAN, fit_hi: f64::NAN }
         };
-        rows.push((class.name().to_string(), psd, s));
+        rows.push((class.name().to_string(), psd, s, None));
     }
-    let f = |g: &dyn Fn(&(String, Psd, ClassStats)) -> f64| Column::F64(rows.iter().map(g).collect());
+    type Row = (String, Psd, ClassStats, Option<f64>);
+    let f = |g: &dyn Fn(&Row) -> f64| Column::F64(rows.iter().map(g).collect());
     Table::new()
         .with("road_class", Column::Str(rows.iter().map(|r| r.0.clone()).collect()))
         .with("profiles", Column::I64(rows.iter().map(|r| r.2.profiles as i64).collect()))
         .with("phi_n0_m3", f(&|r| r.1.phi_n0))
-        .with("target_variance_m2", f(&|r| r.1.variance()))
-        .with("discrete_variance_m2", f(&|r| r.1.discrete_variance()))
+        .with("target_variance_m2", f(&|r| r.3.unwrap_or_else(|| r.1.variance())))
+        .with("discrete_variance_m2", f(&|r| if r.3.is_some() { f64::NAN } else { r.1.discrete_variance() }))
         .with("measured_variance_m2", f(&|r| r.2.measured_variance))
         .with("variance_se_m2", f(&|r| r.2.variance_se))
         .with("mean_m", f(&|r| r.2.mean))
@@ -194,9 +247,9 @@ mod tests {
     use crate::road::psd::N0;
 
     fn ensemble(phi_n0: f64, count: usize, points: usize) -> (Psd, Vec<Profile>) {
-        let psd = Psd { phi_n0, n1: 0.01, n2: 3.0, bands: 1000 };
+        let psd = Psd { phi_n0, n1: 0.01, n2: 3.0, bands: 1000, w: 2.0 };
         let spec = ProfileSpec { psd, x0_m: -45.0, spacing_m: 0.05, points };
-        (psd, (0..count).map(|r| profile_of(&spec, 2010, &format!("test-r{r}"))).collect())
+        (psd, (0..count).map(|r| profile_of(&RoadSpec::Synthetic(spec), 2010, &format!("test-r{r}"))).collect())
     }
 
     #[test]

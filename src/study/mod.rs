@@ -10,7 +10,7 @@ pub mod profile;
 pub use bridge::bridge_spec;
 pub use cell::Cell;
 pub use crossing::{modal_bridge, read_bridge, BridgeData, CrossingError, Settings};
-pub use profile::{profile_of, spec_of};
+pub use profile::{class_spec, profile_of, spec_of, RoadSpec, WindowSpec};
 
 use crate::config::{Design, Plan};
 
