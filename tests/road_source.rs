@@ -199,6 +199,21 @@ fn a_matched_and_a_file_study_run_and_report() {
         let stats = repro::pipeline::Table::from_parquet(&d.read("results/profiles_stats.parquet")).unwrap();
         let (t, m) = (stats.f64s("target_variance_m2").unwrap()[0], stats.f64s("measured_variance_m2").unwrap()[0]);
         assert!(t > 0.0 && m > 0.0 && (m / t).ln().abs() < 1.0, "{source}: variance {m} vs {t}");
+        // `repro simulate` with the pipeline's bridge builds the crossing's road with the same
+        // function: it reproduces the row of coupled.parquet bit for bit.
+        d.write("case.toml", "[bridge]\nkind = \"pipeline\"\nid = 1\n[vehicle]\nkind = \"hs20\"\n[run]\nspeed_kmh = 60\nload_case = 1\nroad_class = \"poor\"\nreplicate = 2\n");
+        let o = d.run(&["simulate", "case.toml", "--out", "sim"]);
+        assert_eq!(o.code(), 0, "{source}: {}", o.all());
+        let line: serde_json::Value = serde_json::from_str(o.stdout().lines().last().unwrap()).unwrap();
+        let g = line["girder"].as_i64().unwrap();
+        let c = repro::pipeline::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
+        let (rep, gir, rd) = (c.i64s("replicate").unwrap(), c.i64s("girder").unwrap(), c.f64s("rd_m").unwrap());
+        let row = (0..rd.len()).find(|&i| rep[i] == 2 && gir[i] == g).unwrap();
+        assert_eq!(line["rd_m"].as_f64().unwrap().to_bits(), rd[row].to_bits(), "{source}: {line}");
+        // Another class than the file's is refused.
+        d.write("case.toml", "[bridge]\nkind = \"pipeline\"\nid = 1\n[vehicle]\nkind = \"hs20\"\n[run]\nspeed_kmh = 60\nroad_class = \"good\"\n");
+        let o = d.run(&["simulate", "case.toml", "--out", "sim"]);
+        assert!(o.code() == 2 && o.stderr().contains("run.road_class = \"good\""), "{source}: {}", o.all());
     }
 }
 

@@ -289,3 +289,37 @@ fn table(cases: &[Cell], results: &[CaseResult]) -> Table {
         .with("airborne_fraction", Column::F64(air))
         .with("separations", Column::I64(sep))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A synthetic profile's key is the one it always was (no `w` for Eq. 4's 2, fields in the
+    /// same order), so synthetic crossings keep their cache entries; other sources add fields.
+    #[test]
+    fn a_synthetic_profile_key_is_unchanged_and_a_window_key_holds_the_hash() {
+        let psd = Psd { phi_n0: 16e-6, n1: 0.01, n2: 3.0, bands: 1000, w: PAPER_W };
+        let spec = RoadSpec::Synthetic(ProfileSpec { psd, x0_m: -215.0, spacing_m: 0.05, points: 5437 });
+        let json = serde_json::to_string(&ProfileKey::of(&spec, 2010)).unwrap();
+        // The struct the key was before measured roads, serialised.
+        #[derive(Serialize)]
+        struct Before {
+            seed: u64,
+            phi_n0: f64,
+            n1: f64,
+            n2: f64,
+            bands: usize,
+            x0_m: f64,
+            spacing_m: f64,
+            points: usize,
+        }
+        let before = Before { seed: 2010, phi_n0: 16e-6, n1: 0.01, n2: 3.0, bands: 1000, x0_m: -215.0, spacing_m: 0.05, points: 5437 };
+        assert_eq!(json, serde_json::to_string(&before).unwrap());
+        let matched = RoadSpec::Synthetic(ProfileSpec { psd: Psd { w: 1.98, ..psd }, x0_m: -215.0, spacing_m: 0.05, points: 5437 });
+        assert!(serde_json::to_string(&ProfileKey::of(&matched, 2010)).unwrap().contains(r#""bands":1000,"w":1.98,"x0_m""#));
+        let data = Arc::new(Uniform { x0_m: -300.0, spacing_m: 0.05, elevation_m: vec![0.0; 12001], resampled: false, gaps: Vec::new() });
+        let w = RoadSpec::Window(WindowSpec { file_blake3: "ab".into(), track: 1, start_m: -120.5, x0_m: -215.0, spacing_m: 0.05, points: 5437, data });
+        let json = serde_json::to_string(&ProfileKey::of(&w, 2010)).unwrap();
+        assert_eq!(json, r#"{"file_blake3":"ab","track":1,"start_m":-120.5,"x0_m":-215.0,"spacing_m":0.05,"points":5437}"#);
+    }
+}
