@@ -166,7 +166,8 @@ pub fn load(raw: &RawSource, base: &Path, ladder: &[(RoadClass, f64)], conventio
             ("road.welch_segment_m", raw.welch_segment_m.is_some()),
         ];
         if let Some((key, _)) = given.iter().find(|g| g.1) {
-            return Err(invalid(key, "(given)", "is only read with road.source = \"file\" or \"matched\"; remove it or set road.source"));
+            let which = if *key == "road.window" { "\"file\"" } else { "\"file\" or \"matched\"" };
+            return Err(invalid(key, "(given)", &format!("is only read with road.source = {which}; remove it or set road.source")));
         }
         return Ok(None);
     }
