@@ -89,3 +89,23 @@ proptest! {
 fn the_paper_configuration_is_valid() {
     assert!(Plan::parse(PAPER, Path::new("pipeline.toml")).is_ok());
 }
+
+/// Every configuration shipped under configs/ is a plan (most are built on pipeline.toml with
+/// `base`, so this also checks that their overrides still name keys the base has), and each
+/// differs from the paper's plan (an override that no longer changes anything is stale).
+#[test]
+fn every_shipped_configuration_is_valid_and_differs_from_the_paper() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let paper = serde_json::to_string(&Plan::load(&root.join("pipeline.toml")).unwrap()).unwrap();
+    let mut seen = 0;
+    for entry in std::fs::read_dir(root.join("configs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") || path.file_name().is_some_and(|n| n == "sensitivity.toml") {
+            continue;
+        }
+        let plan = Plan::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_ne!(serde_json::to_string(&plan).unwrap(), paper, "{} is the paper's plan", path.display());
+        seen += 1;
+    }
+    assert!(seen >= 8, "{seen} configurations");
+}

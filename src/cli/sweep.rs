@@ -24,6 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::{usage, Exit};
+use crate::config::compose::{at_path, compose};
 use crate::config::Plan;
 use crate::pipeline::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::stages::report::CLASSES;
@@ -55,35 +56,6 @@ struct Variant {
     plan: Result<Plan, String>,
 }
 
-/// Applies `f` to every table a dotted path's parent names ("*" and integers index arrays);
-/// `f` gets the table and the last segment.
-fn at_path(root: &mut toml::Value, path: &str, f: &mut dyn FnMut(&mut toml::Table, &str) -> Result<(), String>) -> Result<(), String> {
-    let segs: Vec<&str> = path.split('.').collect();
-    if segs.iter().any(|s| s.is_empty()) {
-        return Err(format!("`{path}`: empty segment in a dotted key"));
-    }
-    fn walk(v: &mut toml::Value, segs: &[&str], path: &str, f: &mut dyn FnMut(&mut toml::Table, &str) -> Result<(), String>) -> Result<(), String> {
-        match (v, segs) {
-            (toml::Value::Table(t), [last]) => f(t, last),
-            (toml::Value::Table(t), [head, rest @ ..]) => match t.get_mut(*head) {
-                Some(next) => walk(next, rest, path, f),
-                None => Err(format!("`{path}`: the base has no `{head}` here")),
-            },
-            (toml::Value::Array(a), [head, rest @ ..]) => {
-                if *head == "*" {
-                    a.iter_mut().try_for_each(|x| walk(x, rest, path, f))
-                } else {
-                    let i: usize = head.parse().map_err(|_| format!("`{path}`: `{head}` indexes an array: an integer or *"))?;
-                    let n = a.len();
-                    walk(a.get_mut(i).ok_or_else(|| format!("`{path}`: index {i} of an array of {n}"))?, rest, path, f)
-                }
-            }
-            _ => Err(format!("`{path}`: does not name a key of the base")),
-        }
-    }
-    walk(root, &segs, path, f)
-}
-
 /// The base TOML with a variant's `set` and `unset` applied.
 fn apply(base: &toml::Value, v: &VariantFile) -> Result<String, String> {
     let mut doc = base.clone();
@@ -107,7 +79,9 @@ fn load(path: &Path) -> anyhow::Result<(PathBuf, String, Vec<Variant>)> {
     let file: SweepFile = toml::from_str(&text).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
     let base_text = std::fs::read_to_string(&base_path).map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
-    let base: toml::Value = toml::from_str(&base_text).map_err(|e| usage(format!("{}: {e}", base_path.display())))?;
+    // A base built on another is composed first, so `set` and `unset` see every key.
+    let composed = compose(&base_text, &base_path).map_err(|e| anyhow::Error::new(Exit(2)).context(format!("the base configuration: {e}")))?;
+    let base: toml::Value = toml::from_str(composed.as_deref().unwrap_or(&base_text)).map_err(|e| usage(format!("{}: {e}", base_path.display())))?;
     let mut variants = vec![Variant { name: "base".into(), factor: "base".into(), overrides: String::new(), plan: Plan::parse(&base_text, &base_path).map_err(|e| e.to_string()) }];
     if let Err(e) = &variants[0].plan {
         return Err(anyhow::Error::new(Exit(2)).context(format!("the base configuration: {e}")));

@@ -7,6 +7,7 @@
 
 mod bridges;
 mod checker;
+pub mod compose;
 mod confidence;
 mod coupled;
 mod design;

@@ -26,6 +26,16 @@ pub fn read(path: &Path) -> Result<String, ConfigError> {
 /// reported as a checked value, "`key` = "value": must be one of ..."; every other error as
 /// "`key`: message (line n)".
 pub fn parse_raw<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, ConfigError> {
+    parse_raw_lines(text, path, true)
+}
+
+/// [`parse_raw`] of a configuration composed with its bases (`compose.rs`): errors name the
+/// key, but no line (it would be a line of the composed text, not of a file).
+pub fn parse_raw_composed<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, ConfigError> {
+    parse_raw_lines(text, path, false)
+}
+
+fn parse_raw_lines<T: DeserializeOwned>(text: &str, path: &Path, lines: bool) -> Result<T, ConfigError> {
     let parse = |message: String| ConfigError::Parse { path: path.to_path_buf(), message };
     let de = toml::Deserializer::parse(text).map_err(|e| {
         // A syntax error: name the key of the line it is on, when there is one.
@@ -43,7 +53,7 @@ pub fn parse_raw<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, Conf
         if key == "." {
             key = "(top level)".to_string();
         }
-        let line = inner.span().map(|s| format!(" (line {})", text[..s.start.min(text.len())].lines().count().max(1))).unwrap_or_default();
+        let line = inner.span().filter(|_| lines).map(|s| format!(" (line {})", text[..s.start.min(text.len())].lines().count().max(1))).unwrap_or_default();
         if let Some((value, allowed)) = not_one_of(&message) {
             return ConfigError::Invalid { path: path.to_path_buf(), key, value: quote(value), allowed: format!("must be {allowed}{line}") };
         }

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bridges::{self, Bridge, RawBridge};
 use super::checker::{invalid, Invalid};
+use super::compose;
 use super::confidence::{self, ConfidencePlan, RawConfidence};
 use super::coupled::{self, CoupledPlan, RawCoupled};
 use super::design::{self, Design, RawDesign};
@@ -68,7 +69,10 @@ impl Plan {
     /// Parses and validates configuration text (`path` names it in errors, and its folder is
     /// where `road.file` is found).
     pub fn parse(text: &str, path: &Path) -> Result<Plan, ConfigError> {
-        let raw: RawConfig = parse::parse_raw(text, path)?;
+        let raw: RawConfig = match compose::compose(text, path)? {
+            None => parse::parse_raw(text, path)?,
+            Some(composed) => parse::parse_raw_composed(&composed, path)?,
+        };
         let base = path.parent().unwrap_or(Path::new(""));
         Self::check(raw, base).map_err(|e| e.at(path))
     }
