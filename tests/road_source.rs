@@ -27,7 +27,8 @@ fn config(source: &str, file: &str, extra_road: &str, replicates: u32) -> String
     text.replace("main_bridges = [1, 2, 3, 4, 5]", "main_bridges = [1]")
         .replace("validation_bridges = [6, 7]", "validation_bridges = []")
         .replace("load_cases = [1, 2]", "load_cases = [1]")
-        .replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", "speeds_kmh = [60]")
+        // One replicate needs a second speed: a distribution fit takes two values.
+        .replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", if replicates == 1 { "speeds_kmh = [60, 90]" } else { "speeds_kmh = [60]" })
         .replace("road_classes = [\"very_good\", \"good\", \"average\", \"poor\", \"very_poor\"]  # [paper]", classes)
         .replace("replicates = 20", &format!("replicates = {replicates}"))
         .replace("approach_m = 200.0", "approach_m = 30.0")
@@ -164,7 +165,7 @@ fn status(d: &Dir) -> String {
 fn the_key_is_the_files_content_not_its_path() {
     let text = std::fs::read_to_string(root().join("data/measured_class_d.csv")).unwrap();
     // Two speeds: the statistics stages fit over the speeds of a cell, and need two values.
-    let cfg = |file: &str| config("file", file, "window = \"aligned\"", 1).replace("speeds_kmh = [60]", "speeds_kmh = [60, 90]");
+    let cfg = |file: &str| config("file", file, "window = \"aligned\"", 1);
     let d = Dir::new(&cfg("road.csv"));
     d.write("road.csv", &text);
     let o = d.run(&["run", "all"]);

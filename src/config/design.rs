@@ -73,6 +73,18 @@ pub fn check(d: RawDesign, bridge_ids: &[u32]) -> Result<Design, Invalid> {
     if !(1..=10_000).contains(&d.replicates) {
         return Err(invalid("design.replicates", d.replicates, "must be an integer in [1, 10000]"));
     }
+    // The distribution tests fit each (load case, class) over the main bridges' speeds and
+    // replicates: a fit needs two values.
+    let pooled = d.main_bridges.len() * d.speeds_kmh.len() * d.replicates as usize;
+    if pooled < 2 {
+        let why = format!(
+            "gives {pooled} impact factor per load case and class ({} main bridge x {} speed x {} replicate); the distribution fits need at least 2: add a replicate, a speed or a main bridge (a measured road with road.window = \"aligned\" has one replicate: add a speed, or take replicates from road.source = \"matched\")",
+            d.main_bridges.len(),
+            d.speeds_kmh.len(),
+            d.replicates
+        );
+        return Err(invalid("design.replicates", d.replicates, &why));
+    }
     Ok(Design {
         main_bridges: d.main_bridges,
         validation_bridges: d.validation_bridges,
@@ -130,10 +142,17 @@ mod tests {
             ("[\"good\", \"poor\"]", "[]", "`design.road_classes` = []: must list at least one road class"),
             ("[\"good\", \"poor\"]", "[\"poor\", \"poor\"]", "`design.road_classes` = poor: appears twice"),
             ("replicates = 2", "replicates = 0", "`design.replicates` = 0: must be an integer in [1, 10000]"),
+            ("[1, 2]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "[1]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "`design.replicates` = 1: gives 1 impact factor per load case and class (1 main bridge x 1 speed x 1 replicate); the distribution fits need at least 2"),
+            ("[1, 2]\nv", "[1]\nv", "ok: 1 bridge x 2 speeds x 2 replicates"),
+            ("speeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "speeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "ok: 2 bridges x 1 speed x 1 replicate"),
             ("replicates = 2", "replicates = 2\nruns = 1", "unknown field `runs`"),
             ("[\"good\", \"poor\"]", "[\"excellent\"]", "unknown variant `excellent`"),
         ] {
             assert!(OK.contains(from), "{from}");
+            if want.starts_with("ok") {
+                assert!(design(&OK.replacen(from, to, 1)).is_ok(), "{want}");
+                continue;
+            }
             let e = design(&OK.replacen(from, to, 1)).unwrap_err();
             assert!(e.starts_with(want), "{to}: {e}");
         }
