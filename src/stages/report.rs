@@ -266,8 +266,19 @@ pub fn tally(cs: &[Check], kind: &str, verdicts: &[&str]) -> Vec<usize> {
 
 /// "x [lo, hi]" with a precision that suits the value.
 fn with_interval(v: f64, lo: f64, hi: f64) -> String {
-    let f = |x: f64| if !x.is_finite() { format!("{x}") } else if x.abs() >= 100.0 { format!("{x:.0}") } else if x.abs() >= 1.0 { format!("{x:.2}") } else { format!("{x:.4}") };
-    if lo == hi && lo == v { f(v) } else { format!("{} [{}, {}]", f(v), f(lo), f(hi)) }
+    if lo == hi && lo == v { readable(v) } else { format!("{} [{}, {}]", readable(v), readable(lo), readable(hi)) }
+}
+
+/// A number with a precision that suits it; beyond 1e6 in scientific notation (a chi-square
+/// of 9.4e30 is not read digit by digit).
+fn readable(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() { format!("{x}") } else if a >= 1e6 { format!("{x:.3e}") } else if a >= 100.0 { format!("{x:.0}") } else if a >= 1.0 { format!("{x:.2}") } else { format!("{x:.4}") }
+}
+
+/// A signed distance: four decimals, beyond 1e6 in scientific notation.
+fn signed(x: f64) -> String {
+    if x.is_finite() && x.abs() >= 1e6 { format!("{x:+.3e}") } else { format!("{x:+.4}") }
 }
 
 fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, boot: &Bootstrapped) -> String {
@@ -326,7 +337,7 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
     ] {
         let _ = writeln!(w, "\n## {title}\n\n{what}.\n\n| check | source | paper | ours [interval] | distance | rule | verdict |\n|---|---|---|---|---|---|---|");
         for c in cs.iter().filter(|c| c.kind == kind) {
-            let _ = writeln!(w, "| {} | {} | {:.4} | {} | {:+.4} {} | {} | {} |", c.name, c.source, c.paper, with_interval(c.ours, c.lo, c.hi), c.distance, c.unit, c.rule, c.verdict);
+            let _ = writeln!(w, "| {} | {} | {:.4} | {} | {} {} | {} | {} |", c.name, c.source, c.paper, with_interval(c.ours, c.lo, c.hi), signed(c.distance), c.unit, c.rule, c.verdict);
         }
     }
     let _ = writeln!(w, "\n## What was fitted\n\nChoices made because they reproduce the paper, not because the paper states them:\n\n- `road.convention = \"omega-table\"`: the paper's road classes are read with the PSD levels of its own table (phi(n0) 1, 4, 16, 64, 256 x 1e-6 m^3 for very good ... very poor). The other reading, ISO 8608's class midpoints (`configs/iso8608.toml`, PSD about 6.3 x larger), gives impact factors about 2.5 x larger and does not reproduce Tables 5 and 6 (`repro diff pipeline.toml configs/iso8608.toml`; README). This choice was kept *because* it matches Tables 5 and 6, so their agreement is partly fitted.\n- `calibrate_f1_hz`: the girder stiffness of bridges 1-5 is scaled so f1 equals Table 1 (the calibration checks above); bridges 6 and 7 take bridge 2's scale.\n- `statistics.min_expected = 0` and `interval_scheme = \"equal-width\"`: the paper's method as written; merging sparse intervals (`configs/merged-intervals.toml`) raises the Extreme-I passes.\n\nHow much every such choice moves the paper's conclusions: `repro sweep configs/sensitivity.toml` (below).\n");
