@@ -17,6 +17,17 @@ pub fn aashto_standard_capped(span_m: f64) -> f64 {
 /// The span below which Eq. (11) grows, m.
 pub const REFERENCE_SPAN_M: f64 = 16.76;
 
+/// The bridge groups of Table 5 (and of the Extreme-I fits behind it): each bridge shorter
+/// than [`REFERENCE_SPAN_M`] on its own, the longer ones together. `bridges`: (id, span m).
+pub fn table5_groups(bridges: &[(u32, f64)]) -> Vec<Vec<u32>> {
+    let mut out: Vec<Vec<u32>> = bridges.iter().filter(|b| b.1 < REFERENCE_SPAN_M).map(|b| vec![b.0]).collect();
+    let long: Vec<u32> = bridges.iter().filter(|b| b.1 >= REFERENCE_SPAN_M).map(|b| b.0).collect();
+    if !long.is_empty() {
+        out.push(long);
+    }
+    out
+}
+
 /// Eq. (11): IM = RSI x (0.33 + 0.01 (16.76 - L)) for L < 16.76 m, RSI x 0.33 otherwise.
 pub fn proposed(span_m: f64, rsi: f64) -> f64 {
     let base = if span_m < REFERENCE_SPAN_M { 0.33 + 0.01 * (REFERENCE_SPAN_M - span_m) } else { 0.33 };

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::checker::{invalid, num, unique, Invalid};
+use crate::codes::{table5_groups, REFERENCE_SPAN_M};
 use crate::road::RoadClass;
 
 /// The experimental design as written.
@@ -45,9 +46,10 @@ impl Design {
     }
 }
 
-/// Checks the design against the ids of the `[[bridges]]` entries (`bridge_ids`, in order):
-/// the only other table it needs.
-pub fn check(d: RawDesign, bridge_ids: &[u32]) -> Result<Design, Invalid> {
+/// Checks the design against the `[[bridges]]` entries ((id, span), in order): the only other
+/// table it needs.
+pub fn check(d: RawDesign, bridges: &[(u32, f64)]) -> Result<Design, Invalid> {
+    let bridge_ids: Vec<u32> = bridges.iter().map(|b| b.0).collect();
     for (key, list) in [("design.main_bridges", &d.main_bridges), ("design.validation_bridges", &d.validation_bridges)] {
         if let Some(bad) = list.iter().find(|b| !bridge_ids.contains(b)) {
             let ids: Vec<String> = bridge_ids.iter().map(|b| b.to_string()).collect();
@@ -74,16 +76,22 @@ pub fn check(d: RawDesign, bridge_ids: &[u32]) -> Result<Design, Invalid> {
         return Err(invalid("design.replicates", d.replicates, "must be an integer in [1, 10000]"));
     }
     // The distribution tests fit each (load case, class) over the main bridges' speeds and
-    // replicates: a fit needs two values.
-    let pooled = d.main_bridges.len() * d.speeds_kmh.len() * d.replicates as usize;
-    if pooled < 2 {
-        let why = format!(
-            "gives {pooled} impact factor per load case and class ({} main bridge x {} speed x {} replicate); the distribution fits need at least 2: add a replicate, a speed or a main bridge (a measured road with road.window = \"aligned\" has one replicate: add a speed, or take replicates from road.source = \"matched\")",
-            d.main_bridges.len(),
-            d.speeds_kmh.len(),
-            d.replicates
-        );
-        return Err(invalid("design.replicates", d.replicates, &why));
+    // replicates, and Table 5's Extreme-I fits over each of its bridge groups: a fit needs two
+    // values.
+    let main: Vec<(u32, f64)> = bridges.iter().copied().filter(|b| d.main_bridges.contains(&b.0)).collect();
+    for group in table5_groups(&main) {
+        let pooled = group.len() * d.speeds_kmh.len() * d.replicates as usize;
+        if pooled < 2 {
+            let names: Vec<String> = group.iter().map(|b| b.to_string()).collect();
+            let why = format!(
+                "gives {pooled} impact factor per load case and class for Table 5's group of bridge(s) {} ({} bridge x {} speed x {} replicate; each main bridge shorter than {REFERENCE_SPAN_M} m is a group, the longer ones one group); the distribution fits need at least 2: add a replicate or a speed (a measured road with road.window = \"aligned\" has one replicate: add a speed, or take replicates from road.source = \"matched\")",
+                names.join(", "),
+                group.len(),
+                d.speeds_kmh.len(),
+                d.replicates
+            );
+            return Err(invalid("design.replicates", d.replicates, &why));
+        }
     }
     Ok(Design {
         main_bridges: d.main_bridges,
@@ -117,7 +125,7 @@ mod tests {
 
     fn design(text: &str) -> Result<Design, String> {
         let raw: RawDesign = toml::from_str(text).map_err(|e| e.message().to_string())?;
-        check(raw, &[1, 2, 3]).map_err(|e| e.to_string())
+        check(raw, &[(1, 9.14), (2, 20.0), (3, 24.0)]).map_err(|e| e.to_string())
     }
 
     #[test]
@@ -142,9 +150,10 @@ mod tests {
             ("[\"good\", \"poor\"]", "[]", "`design.road_classes` = []: must list at least one road class"),
             ("[\"good\", \"poor\"]", "[\"poor\", \"poor\"]", "`design.road_classes` = poor: appears twice"),
             ("replicates = 2", "replicates = 0", "`design.replicates` = 0: must be an integer in [1, 10000]"),
-            ("[1, 2]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "[1]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "`design.replicates` = 1: gives 1 impact factor per load case and class (1 main bridge x 1 speed x 1 replicate); the distribution fits need at least 2"),
+            ("[1, 2]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "[1]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "`design.replicates` = 1: gives 1 impact factor per load case and class for Table 5's group of bridge(s) 1 (1 bridge x 1 speed x 1 replicate"),
             ("[1, 2]\nv", "[1]\nv", "ok: 1 bridge x 2 speeds x 2 replicates"),
-            ("speeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "speeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "ok: 2 bridges x 1 speed x 1 replicate"),
+            ("[1, 2]\nvalidation_bridges = [3]\nload_cases = [1, 2]\nspeeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "[2, 3]\nvalidation_bridges = [1]\nload_cases = [1, 2]\nspeeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "ok: two long bridges are one group of 2 values"),
+            ("speeds_kmh = [30, 60.5]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 2", "speeds_kmh = [30]\nroad_classes = [\"good\", \"poor\"]\nreplicates = 1", "`design.replicates` = 1: gives 1 impact factor per load case and class for Table 5's group of bridge(s) 1 (1 bridge x 1 speed x 1 replicate"),
             ("replicates = 2", "replicates = 2\nruns = 1", "unknown field `runs`"),
             ("[\"good\", \"poor\"]", "[\"excellent\"]", "unknown variant `excellent`"),
         ] {

@@ -88,14 +88,14 @@ impl Plan {
         }
         let bridges = bridges::check(&raw.bridge_defaults, &raw.bridges)?;
         let modes = ModesPlan::try_from(raw.modes)?;
-        let ids: Vec<u32> = bridges.iter().map(|b| b.id).collect();
+        let spans: Vec<(u32, f64)> = bridges.iter().map(|b| (b.id, b.span_m)).collect();
         // A measured road is read first: its estimated class is the design's one class.
         let source = raw.road.take_source();
         let measured = road_source::load(&source, base, &raw.road.ladder(), raw.road.convention_name())?;
         if let Some(m) = &measured {
             road_source::design_classes(&mut raw.design.road_classes, m, raw.road.convention_name())?;
         }
-        let design = design::check(raw.design, &ids)?;
+        let design = design::check(raw.design, &spans)?;
         let road = road::check(raw.road, &design.road_classes, measured)?;
         let coupled = coupled::check(raw.coupled, &design.load_cases)?;
         let vehicle = VehiclePlan::try_from(raw.vehicle)?;

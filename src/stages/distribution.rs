@@ -5,7 +5,7 @@
 
 use serde::Serialize;
 
-use crate::codes::REFERENCE_SPAN_M;
+use crate::codes::table5_groups;
 use crate::config::{Design, Plan, StatisticsPlan};
 use crate::pipeline::{Column, Ctx, Output, Stage, StageError, Table};
 use crate::study::Spans;
@@ -27,13 +27,8 @@ pub struct Params {
 
 /// The bridge groups of Table 5: (label, bridge ids).
 pub fn groups(design: &Design, spans: &Spans) -> Vec<(String, Vec<u32>)> {
-    let span = |id: u32| spans.get(id);
-    let mut out: Vec<(String, Vec<u32>)> = design.main_bridges.iter().filter(|b| span(**b) < REFERENCE_SPAN_M).map(|b| (b.to_string(), vec![*b])).collect();
-    let long: Vec<u32> = design.main_bridges.iter().copied().filter(|b| span(*b) >= REFERENCE_SPAN_M).collect();
-    if !long.is_empty() {
-        out.push((label(&long), long));
-    }
-    out
+    let bridges: Vec<(u32, f64)> = design.main_bridges.iter().map(|b| (*b, spans.get(*b))).collect();
+    table5_groups(&bridges).into_iter().map(|ids| (label(&ids), ids)).collect()
 }
 
 /// "2-5" for a run of consecutive ids, "2,4,6" otherwise.
