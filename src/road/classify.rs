@@ -14,6 +14,9 @@
 //! 4. The paper's class: the fit evaluated at the paper's n0 = 1/(2 pi) cycle/m of Eq. (4)
 //!    against a ladder of phi(n0) per class (from the configured convention), with boundaries
 //!    at the geometric means of neighbours, the ends open.
+//!
+//! A matched study's profiles and keys hold the fit, so its logarithms and powers are the `libm`
+//! crate's: the same bits on every machine (see `fft.rs`).
 
 use std::f64::consts::PI;
 
@@ -85,18 +88,18 @@ pub struct Fit {
 impl Fit {
     /// The fitted PSD at n, m3/cycle.
     pub fn at(&self, n: f64) -> f64 {
-        self.gd_n0_m3 * (n / ISO_N0).powf(-self.w)
+        self.gd_n0_m3 * libm::pow(n / ISO_N0, -self.w)
     }
     /// Standard error of log2 of the fitted PSD at n.
     pub fn se_log2_at(&self, n: f64) -> f64 {
-        let x = (n / ISO_N0).log2();
+        let x = libm::log2(n / ISO_N0);
         (self.s2 * (1.0 / self.bins as f64 + (x - self.mean_x).powi(2) / self.sxx)).sqrt()
     }
 }
 
 /// Least squares of log2 G against log2(n / 0.1) over lo <= n <= hi.
 pub fn fit(n: &[f64], g: &[f64], lo: f64, hi: f64) -> Result<Fit, ClassifyError> {
-    let pts: Vec<(f64, f64)> = n.iter().zip(g).filter(|(n, g)| **n >= lo && **n <= hi && **g > 0.0).map(|(n, g)| ((n / ISO_N0).log2(), g.log2())).collect();
+    let pts: Vec<(f64, f64)> = n.iter().zip(g).filter(|(n, g)| **n >= lo && **n <= hi && **g > 0.0).map(|(n, g)| (libm::log2(n / ISO_N0), libm::log2(*g))).collect();
     let k = pts.len();
     if k == 0 && n.iter().any(|n| *n >= lo && *n <= hi) {
         return Err(ClassifyError::Flat { lo, hi });
@@ -114,7 +117,7 @@ pub fn fit(n: &[f64], g: &[f64], lo: f64, hi: f64) -> Result<Fit, ClassifyError>
     let a = my - b * mx;
     let s2 = pts.iter().map(|p| (p.1 - a - b * p.0).powi(2)).sum::<f64>() / (kf - 2.0);
     Ok(Fit {
-        gd_n0_m3: a.exp2(),
+        gd_n0_m3: libm::exp2(a),
         w: -b,
         se_log2_gd: (s2 * (1.0 / kf + mx * mx / sxx)).sqrt(),
         se_w: (s2 / sxx).sqrt(),
@@ -137,7 +140,7 @@ pub struct Placement<C> {
 
 /// ISO 8608 class of Gd(0.1 cycle/m).
 pub fn iso_class(gd_n0_m3: f64) -> Placement<char> {
-    let x = (gd_n0_m3 / 32e-6).log2(); // 0 at the A/B boundary; every class is 2 wide
+    let x = libm::log2(gd_n0_m3 / 32e-6); // 0 at the A/B boundary; every class is 2 wide
     let i = ((x / 2.0).floor() + 1.0).clamp(0.0, 7.0) as usize;
     let lower = (i > 0).then(|| x - 2.0 * (i as f64 - 1.0));
     let upper = (i < 7).then(|| 2.0 * i as f64 - x);
@@ -156,8 +159,8 @@ pub fn paper_class(phi_n0_m3: f64, ladder: &[(RoadClass, f64)]) -> Option<Placem
     let i = bounds.iter().filter(|b| phi_n0_m3 >= **b).count();
     Some(Placement {
         class: l[i].0,
-        log2_above_lower: (i > 0).then(|| (phi_n0_m3 / bounds[i - 1]).log2()),
-        log2_below_upper: (i < bounds.len()).then(|| (bounds[i] / phi_n0_m3).log2()),
+        log2_above_lower: (i > 0).then(|| libm::log2(phi_n0_m3 / bounds[i - 1])),
+        log2_below_upper: (i < bounds.len()).then(|| libm::log2(bounds[i] / phi_n0_m3)),
     })
 }
 

@@ -2,7 +2,8 @@
 //!
 //! Eq. (4) fixes the waviness at 2, phi(n) = phi(n0) (n/n0)^-2; ISO 8608 fits a general
 //! waviness w, Gd(n) = Gd(n0) (n/n0)^-w. [`Psd::w`] holds it: w = 2 takes the paper's exact
-//! arithmetic (`powi(-2)`), any other w `powf(-w)`. Two reference frequencies are in use: the
+//! arithmetic (`powi(-2)`), any other w `libm::pow` (glibc's pow picks FMA code at run time, so
+//! its last bits could differ between CPU types; see `fft.rs`). Two reference frequencies are in use: the
 //! paper's n0 = 1/(2 pi) cycle/m ([`N0`], here) and ISO 8608's 0.1 cycle/m
 //! (`classify::ISO_N0`); [`Psd::phi_n0_from_iso`] carries a level from one to the other along
 //! the power law.
@@ -35,7 +36,7 @@ impl Psd {
         if self.w == PAPER_W {
             self.phi_n0 * (n / N0).powi(-2)
         } else {
-            self.phi_n0 * (n / N0).powf(-self.w)
+            self.phi_n0 * libm::pow(n / N0, -self.w)
         }
     }
 
@@ -46,7 +47,7 @@ impl Psd {
         if w == PAPER_W {
             gd_iso * (iso_n0 / N0).powi(2)
         } else {
-            gd_iso * (iso_n0 / N0).powf(w)
+            gd_iso * libm::pow(iso_n0 / N0, w)
         }
     }
 
@@ -72,10 +73,10 @@ impl Psd {
         if self.w == PAPER_W {
             self.phi_n0 * N0 * N0 * (1.0 / self.n1 - 1.0 / self.n2)
         } else if self.w == 1.0 {
-            self.phi_n0 * N0 * (self.n2 / self.n1).ln()
+            self.phi_n0 * N0 * libm::log(self.n2 / self.n1)
         } else {
             let e = 1.0 - self.w;
-            self.phi_n0 * N0.powf(self.w) * (self.n1.powf(e) - self.n2.powf(e)) / (self.w - 1.0)
+            self.phi_n0 * libm::pow(N0, self.w) * (libm::pow(self.n1, e) - libm::pow(self.n2, e)) / (self.w - 1.0)
         }
     }
 
