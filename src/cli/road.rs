@@ -23,7 +23,7 @@ fn bad(msg: String) -> anyhow::Error {
 /// Reads and parses a profile file; any problem is exit 2, naming the file and the line.
 pub fn read_profile(path: &Path, format: Option<Format>) -> anyhow::Result<(Measured, Format)> {
     let format = format.unwrap_or_else(|| Format::guess(&path.to_string_lossy()));
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+    let text = crate::config::read_text(path, crate::config::MAX_PROFILE_BYTES).map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
     let m = measured::read(&text, format).map_err(|e| bad(format!("{}: {e}", path.display())))?;
     Ok((m, format))
 }

@@ -75,10 +75,10 @@ fn apply(base: &toml::Value, v: &VariantFile) -> Result<String, String> {
 }
 
 fn load(path: &Path) -> anyhow::Result<(PathBuf, String, Vec<Variant>)> {
-    let text = std::fs::read_to_string(path).map_err(|e| usage(format!("{}: {e}", path.display())))?;
+    let text = crate::config::read_text(path, crate::config::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let file: SweepFile = toml::from_str(&text).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
-    let base_text = std::fs::read_to_string(&base_path).map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
+    let base_text = crate::config::read_text(&base_path, crate::config::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
     // A base built on another is composed first, so `set` and `unset` see every key.
     let composed = compose(&base_text, &base_path).map_err(|e| anyhow::Error::new(Exit(2)).context(format!("the base configuration: {e}")))?;
     let base: toml::Value = toml::from_str(composed.as_deref().unwrap_or(&base_text)).map_err(|e| usage(format!("{}: {e}", base_path.display())))?;

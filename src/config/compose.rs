@@ -174,6 +174,9 @@ mod tests {
         let msg = compose("base = \"a.toml\"\nunset = [\"road.bands\"]\n", &c).unwrap_err().to_string();
         assert!(msg.contains("`unset`") && msg.contains("road.bands"), "{msg}");
         assert_eq!(compose("seed = 1\n", &c).unwrap(), None);
+        // A device or a FIFO would block or never end: refused unread.
+        let msg = compose("base = \"/dev/zero\"\n", &c).unwrap_err().to_string();
+        assert!(msg.contains("`base`") && msg.contains("not a regular file"), "{msg}");
     }
 
     #[test]

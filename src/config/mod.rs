@@ -29,6 +29,7 @@ pub use design::Design;
 pub use error::ConfigError;
 pub use figures::FiguresPlan;
 pub use modes::ModesPlan;
+pub use parse::{read_bounded, read_text, ReadError, MAX_FILE_BYTES, MAX_PROFILE_BYTES};
 pub use plan::{Plan, RawConfig};
 pub use road::{profile_points, profile_x0_m, RoadPlan};
 pub use road_source::{FileFormat, MeasuredRoad, Source, Window};

@@ -12,14 +12,55 @@ use super::ConfigError;
 /// A configuration file larger than this is refused before it is parsed.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
-/// The text of a configuration file, refused unread when larger than [`MAX_FILE_BYTES`].
-pub fn read(path: &Path) -> Result<String, ConfigError> {
-    let size = std::fs::metadata(path).map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?.len();
-    if size > MAX_FILE_BYTES {
-        let allowed = format!("a configuration file is at most {MAX_FILE_BYTES} bytes");
-        return Err(ConfigError::Invalid { path: path.to_path_buf(), key: "(file)".into(), value: format!("{size} bytes"), allowed });
+/// A measured profile file larger than this is refused before it is read (100 km at 2.5 cm in
+/// CSV is about 80 MB).
+pub const MAX_PROFILE_BYTES: u64 = 1 << 30;
+
+/// Why a user's file was not read.
+#[derive(Debug)]
+pub enum ReadError {
+    Io(std::io::Error),
+    /// A FIFO, a device (/dev/zero) or a directory: reading could block or never end.
+    NotAFile,
+    TooLarge { size: u64, max: u64 },
+}
+
+impl std::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "{e}"),
+            ReadError::NotAFile => write!(f, "not a regular file"),
+            ReadError::TooLarge { size, max } => write!(f, "{size} bytes: at most {max} are read"),
+        }
     }
-    std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })
+}
+
+/// The bytes of a user's file: refused unread unless it is a regular file of at most
+/// `max_bytes` (the one way `repro` reads configurations, case files and profiles).
+pub fn read_bounded(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
+    let meta = std::fs::metadata(path).map_err(ReadError::Io)?;
+    if !meta.is_file() {
+        return Err(ReadError::NotAFile);
+    }
+    if meta.len() > max_bytes {
+        return Err(ReadError::TooLarge { size: meta.len(), max: max_bytes });
+    }
+    std::fs::read(path).map_err(ReadError::Io)
+}
+
+/// [`read_bounded`] as UTF-8 text.
+pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, ReadError> {
+    String::from_utf8(read_bounded(path, max_bytes)?).map_err(|e| ReadError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))))
+}
+
+/// The text of a configuration file, refused unread when larger than [`MAX_FILE_BYTES`] or
+/// not a regular file.
+pub fn read(path: &Path) -> Result<String, ConfigError> {
+    read_text(path, MAX_FILE_BYTES).map_err(|e| match e {
+        ReadError::Io(source) => ConfigError::Read { path: path.to_path_buf(), source },
+        ReadError::TooLarge { size, .. } => ConfigError::Invalid { path: path.to_path_buf(), key: "(file)".into(), value: format!("{size} bytes"), allowed: format!("a configuration file is at most {MAX_FILE_BYTES} bytes") },
+        ReadError::NotAFile => ConfigError::Invalid { path: path.to_path_buf(), key: "(file)".into(), value: "(not a regular file)".into(), allowed: "a configuration must be a regular file".into() },
+    })
 }
 
 /// Parses the TOML into the raw tables. A string outside a string enum's spellings is
@@ -117,6 +158,18 @@ fn quote_lines(m: &str) -> String {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn only_regular_files_within_the_limit_are_read() {
+        let d = tempfile::tempdir().unwrap();
+        let f = d.path().join("a.toml");
+        std::fs::write(&f, "seed = 1\n").unwrap();
+        assert_eq!(read_bounded(&f, 9).unwrap(), b"seed = 1\n");
+        assert!(matches!(read_bounded(&f, 8), Err(ReadError::TooLarge { size: 9, max: 8 })));
+        assert!(matches!(read_bounded(d.path(), 1 << 20), Err(ReadError::NotAFile)));
+        assert!(matches!(read_bounded(Path::new("/dev/zero"), 1 << 20), Err(ReadError::NotAFile)));
+        assert!(matches!(read_bounded(&d.path().join("missing"), 1 << 20), Err(ReadError::Io(_))));
+    }
     use super::*;
 
     #[test]

@@ -182,7 +182,7 @@ pub fn load(raw: &RawSource, base: &Path, ladder: &[(RoadClass, f64)], conventio
     };
     let path = base.join(&file);
     let format = raw.format.unwrap_or(if Format::guess(&file) == Format::Erd { FileFormat::Erd } else { FileFormat::Csv });
-    let bytes = std::fs::read(&path).map_err(|e| file_err(&file, format!("cannot read {}: {e}", path.display())))?;
+    let bytes = super::parse::read_bounded(&path, super::parse::MAX_PROFILE_BYTES).map_err(|e| file_err(&file, format!("cannot read {}: {e}", path.display())))?;
     let file_blake3 = blake3::hash(&bytes).to_hex().to_string();
     let text = String::from_utf8(bytes).map_err(|e| file_err(&file, format!("not a text file (byte {} is not UTF-8); CSV and text ERD are read", e.utf8_error().valid_up_to())))?;
     let fmt = match format {
