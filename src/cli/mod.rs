@@ -162,7 +162,9 @@ pub fn main() -> i32 {
     match run(&cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // The chain of causes, without the exit code it carries (that is the status).
+            let why: Vec<String> = e.chain().filter(|c| c.downcast_ref::<Exit>().is_none()).map(|c| c.to_string()).collect();
+            eprintln!("error: {}", why.join(": "));
             e.downcast_ref::<Exit>().map_or(1, |x| x.0)
         }
     }

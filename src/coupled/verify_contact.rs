@@ -393,8 +393,6 @@ fn twin_vehicles_integrated_once_equal_the_full_approach() {
     assert_eq!(bits(&y), bits(&yf));
     assert_eq!(s.airborne, sf.airborne);
     assert_eq!(bits(&s.p_start), bits(&sf.p_start));
-    let mut events = logf.events.clone();
-    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    assert_eq!(log.events, events);
+    assert_eq!(log.events, logf.events);
     assert_eq!((log.separations, log.airborne_s.to_bits()), (logf.separations, logf.airborne_s.to_bits()));
 }
