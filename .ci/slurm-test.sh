@@ -228,7 +228,8 @@ compare array local
 # ---- 4. an interrupted shard: scancel mid-run, resubmit, nothing computed twice
 HEAVY="$T/heavy.toml"
 REPS=100
-sed -E "s/^replicates = [0-9]+/replicates = $REPS/" "$CFG" > "$HEAVY"
+sed -E "s/^replicates = [0-9]+/replicates = $REPS/; s|^base = \"\.\./pipeline\.toml\"|base = \"$ROOT/pipeline.toml\"|" "$CFG" > "$HEAVY"
+grep -q "^base = \"$ROOT/pipeline.toml\"" "$HEAVY" && grep -q "^replicates = $REPS" "$HEAVY" || die "could not write $HEAVY from $CFG"
 t0=$(now)
 submit heavy "$HEAVY" --shards 4 --cpus-per-task 1
 # Tasks 1 and 2 run first (one CPU each); cancel task 1 once about a quarter of its shard is done

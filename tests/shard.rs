@@ -16,8 +16,12 @@ use repro::pipeline::Store;
 /// configs/reduced.toml: 2 bridges, 2 load cases, 2 speeds, 2 classes, 3 replicates.
 const CASES: usize = 48;
 
+/// Its text, with `base` made absolute (the tests write it into a temporary directory).
 fn reduced() -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/reduced.toml")).unwrap()
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("configs/reduced.toml")).unwrap();
+    assert!(text.contains("base = \"../pipeline.toml\""));
+    text.replace("base = \"../pipeline.toml\"", &format!("base = {:?}", root.join("pipeline.toml").display().to_string()))
 }
 
 
