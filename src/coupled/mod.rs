@@ -21,6 +21,7 @@ pub mod bridge;
 pub mod contact;
 pub mod integrate;
 pub mod law;
+pub mod newmark;
 pub mod run;
 pub mod scratch;
 pub mod system;

@@ -8,9 +8,9 @@ use super::run::{crossing, Crossing};
 use super::system::Coupled;
 use crate::vehicle::{moving_forces, sprung_mass};
 
-const L: f64 = 20.0;
-const EI: f64 = 3.0e10 * 0.35;
-const MU: f64 = 9000.0;
+pub(super) const L: f64 = 20.0;
+pub(super) const EI: f64 = 3.0e10 * 0.35;
+pub(super) const MU: f64 = 9000.0;
 
 fn beam(modes: usize, zeta: f64) -> ModalBridge {
     ModalBridge::beam(L, EI, MU, zeta, modes)
@@ -19,7 +19,7 @@ fn beam(modes: usize, zeta: f64) -> ModalBridge {
 /// Frýba's series for a constant force P crossing a simply supported beam from rest:
 /// each mode xi'' + 2 zeta omega xi' + omega^2 xi = -P a sin(Omega t) while the force is on,
 /// free vibration after; downward mid-span deflection at time t.
-fn fryba(p: f64, v: f64, zeta: f64, modes: usize, t: f64) -> f64 {
+pub(super) fn fryba(p: f64, v: f64, zeta: f64, modes: usize, t: f64) -> f64 {
     let a = (2.0 / (MU * L)).sqrt();
     let tl = L / v;
     let mut w = 0.0;
@@ -212,7 +212,7 @@ fn a_too_coarse_time_step_is_refused() {
 }
 
 /// Bridge 1 (coarse) as the coupled solver sees it, with lines under both lanes' wheels.
-fn fe_bridge(cutoff_hz: f64) -> ModalBridge {
+pub(super) fn fe_bridge(cutoff_hz: f64) -> ModalBridge {
     use crate::bridge::eigen::Request;
     use crate::bridge::field::DeckField;
     use crate::bridge::modal::{influence_fields, modes};
