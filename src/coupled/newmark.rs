@@ -62,7 +62,7 @@ struct Model<'a> {
 }
 
 impl Model<'_> {
-    /// The contact terms (N2) with the front contact at x_front, speed v.
+    /// The contact terms (N2) with the front contact at x_front (speed and road: the crossing).
     fn terms(&self, c: &Crossing, x_front: f64) -> Terms {
         let (b, n, nm) = (self.bridge, self.m.nrows(), self.bridge.modes());
         let (mut f, mut df) = (vec![0.0; nm], vec![0.0; nm]);
@@ -286,10 +286,12 @@ mod tests {
     }
 
     /// Newmark at dt0, dt0/2, dt0/4 and RK4 (linear law) at dt0/16 and dt0/32 on one crossing:
-    /// relative peak differences and history differences (at Newmark's steps) per girder.
-    fn against_rk4(b: &ModalBridge, vehicles: Vec<(&crate::vehicle::VehicleModel, f64)>, p: &Profile, speed: f64, dt0: f64, girder: usize) -> (Vec<f64>, Vec<f64>, f64, f64) {
+    /// relative peak differences and history differences (at Newmark's steps) of the governing
+    /// girder (RK4's largest R_d), the extrapolated difference, and RK4's own step error.
+    fn against_rk4(b: &ModalBridge, vehicles: Vec<(&crate::vehicle::VehicleModel, f64)>, p: &Profile, speed: f64, dt0: f64) -> (Vec<f64>, Vec<f64>, f64, f64) {
         let cr = |dt: f64| Crossing { bridge: b, vehicles: vehicles.clone(), profile: Some(p), speed_m_s: speed, approach_m: 20.0, free_vibration_s: 0.2, dt_s: dt, static_correction: true, record_history: true };
         let (rk, rk2) = (crossing_with(&cr(dt0 / 16.0), ContactLaw::Linear).unwrap(), crossing_with(&cr(dt0 / 32.0), ContactLaw::Linear).unwrap());
+        let girder = (0..rk.rd_m.len()).max_by(|a, b| rk.rd_m[*a].total_cmp(&rk.rd_m[*b])).unwrap();
         let reference = rk.rd_m[girder];
         let rk_spread = rk2.rd_m[girder] / reference - 1.0;
         let hrk = &rk.history.as_ref().unwrap().deflection_m[girder];
@@ -313,7 +315,7 @@ mod tests {
         let truck = crate::vehicle::truck::hs20().model();
         let b = ModalBridge::beam(L, EI, MU, 0.02, 3).with_lines(&[1.1, -1.1]);
         let p = rough_profile();
-        let (peak, hist, richardson, rk_spread) = against_rk4(&b, vec![(&truck, 0.0)], &p, 20.0, 1e-3, 0);
+        let (peak, hist, richardson, rk_spread) = against_rk4(&b, vec![(&truck, 0.0)], &p, 20.0, 1e-3);
         let (op, oh) = (orders(&peak.iter().map(|e| e.abs()).collect::<Vec<_>>()), orders(&hist));
         eprintln!("HS20 on a beam: Newmark peak - RK4 at dt 1, 0.5, 0.25 ms: [{}] (orders {op:.3?}); history [{}] (orders {oh:.3?}); Richardson {richardson:.2e}; RK4 dt/16 vs dt/32 {rk_spread:.2e}", sci(&peak), sci(&hist));
         assert!(oh.iter().all(|o| (o - 2.0).abs() < 0.3), "history orders {oh:?} from {hist:?}");
@@ -323,5 +325,20 @@ mod tests {
         // extrapolated peak is within 1e-6 (20 times the measured), 15 times under the error at dt/4.
         assert!(richardson.abs() < 1e-6, "Richardson {richardson:e} vs {peak:?}");
         assert!(peak[2].abs() < 1e-4, "{peak:?}");
+    }
+
+    #[test]
+    fn two_hs20s_on_a_finite_element_bridge_agree_with_rk4() {
+        // Bridge 1's coarse mesh (modes to 60 Hz), Load Case II, with the static correction.
+        let b = super::super::verify::fe_bridge(60.0);
+        let truck = crate::vehicle::truck::hs20().model();
+        let p = rough_profile();
+        let (peak, hist, richardson, rk_spread) = against_rk4(&b, vec![(&truck, 1.83), (&truck, -1.83)], &p, 20.0, 1e-3);
+        let (op, oh) = (orders(&peak.iter().map(|e| e.abs()).collect::<Vec<_>>()), orders(&hist));
+        eprintln!("two HS20 on bridge 1 ({} modes): Newmark peak - RK4 at dt 1, 0.5, 0.25 ms: [{}] (orders {op:.3?}); history [{}] (orders {oh:.3?}); Richardson {richardson:.2e}; RK4 dt/16 vs dt/32 {rk_spread:.2e}", b.modes(), sci(&peak), sci(&hist));
+        // Measured (16 modes, the highest at 60 Hz): peak -8.0e-3, -2.0e-3, -5.1e-4 (orders 1.99,
+        // 2.00); history 2.9e-2, 7.3e-3, 1.8e-3; extrapolated -7.2e-7, RK4's own step error 2.6e-7.
+        assert!(oh.iter().chain(&op).all(|o| (o - 2.0).abs() < 0.3), "orders {oh:?} {op:?} from {hist:?} {peak:?}");
+        assert!(richardson.abs() < 3e-6 && peak[2].abs() < 1e-3, "Richardson {richardson:e}, peaks {peak:?}");
     }
 }
