@@ -26,7 +26,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::bridge::ModalBridge;
-use super::run::{check_step, Crossing, CoupledError};
+use super::run::{check_step, peak, Crossing, CoupledError};
 use super::system::{road_at, SystemError};
 use crate::vehicle::ContactKind;
 
@@ -203,20 +203,6 @@ pub fn crossing(c: &Crossing) -> Result<NewmarkResult, CoupledError> {
         }
     }
     Ok(NewmarkResult { rd_m: rd, deflection_m: hist, steps })
-}
-
-/// The running maxima of the samples, as run.rs takes them: each sample, and where the
-/// previous sample was a local maximum the vertex of the parabola through its neighbours.
-fn peak(rd: &mut [f64], last: &mut [[f64; 2]], now: &[f64]) {
-    for ((r, l), &y2) in rd.iter_mut().zip(last.iter_mut()).zip(now) {
-        let [y0, y1] = *l;
-        *r = r.max(y2);
-        let curv = y0 - 2.0 * y1 + y2;
-        if y1 >= y0 && y1 >= y2 && curv < 0.0 {
-            *r = r.max(y1 - (y2 - y0).powi(2) / (8.0 * curv));
-        }
-        *l = [y1, y2];
-    }
 }
 
 #[cfg(test)]

@@ -191,7 +191,7 @@ fn static_at(b: &ModalBridge, loads: &[(f64, f64, f64)], x_front: f64, f: &mut [
 /// where the previous sample was a local maximum, the vertex of the parabola through it and its
 /// neighbours (the peak between samples: its error falls as dt^3 instead of dt^2, so the step
 /// need not be shrunk to sample the peak).
-fn peak(rd: &mut [f64], last: &mut [[f64; 2]], now: &[f64]) {
+pub(super) fn peak(rd: &mut [f64], last: &mut [[f64; 2]], now: &[f64]) {
     for ((r, l), &y2) in rd.iter_mut().zip(last.iter_mut()).zip(now) {
         let [y0, y1] = *l;
         *r = r.max(y2);
