@@ -52,9 +52,8 @@ pub fn run(reports: &[Report]) {
         }
     }
     for r in reports {
-        match &r.state {
-            State::Failed(e) => eprintln!("error: stage {}: {e}", r.stage),
-            _ => {}
+        if let State::Failed(e) = &r.state {
+            eprintln!("error: stage {}: {e}", r.stage);
         }
     }
 }

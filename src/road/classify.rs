@@ -142,8 +142,8 @@ pub struct Placement<C> {
 pub fn iso_class(gd_n0_m3: f64) -> Placement<char> {
     let x = libm::log2(gd_n0_m3 / 32e-6); // 0 at the A/B boundary; every class is 2 wide
     let i = ((x / 2.0).floor() + 1.0).clamp(0.0, 7.0) as usize;
-    let lower = (i > 0).then(|| x - 2.0 * (i as f64 - 1.0));
-    let upper = (i < 7).then(|| 2.0 * i as f64 - x);
+    let lower = (i > 0).then_some(x - 2.0 * (i as f64 - 1.0));
+    let upper = (i < 7).then_some(2.0 * i as f64 - x);
     Placement { class: ISO_CLASSES[i], log2_above_lower: lower, log2_below_upper: upper }
 }
 

@@ -78,8 +78,7 @@ fn on_bound(above: bool, bound: f64, ours: f64, lo: f64, hi: f64) -> &'static st
     }
 }
 
-/// The markers of the section `repro sweep` writes into REPORT.md.
-
+/// The road classes in the column order of the paper's Tables 3-5 (very poor first).
 pub const CLASSES: [&str; 5] = ["very_poor", "poor", "average", "good", "very_good"];
 
 fn find<'a>(t: &'a Table, keys: &[(&str, &str)]) -> Option<usize> {
