@@ -152,7 +152,7 @@ mod tests {
         // start-up transient (decay length about 7 m) weighs little.
         let dx = 0.025;
         let mut worst: f64 = 0.0;
-        for lambda in [1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 30.0] {
+        for lambda in [1.0f64, 1.5, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0, 30.0] {
             let length = (200.0 * lambda).max(2000.0);
             let got = iri(&sine(0.005, lambda, dx, length), dx, 1e9).unwrap().overall_m_per_km;
             let want = iri_of_sinusoid(0.005, lambda);
