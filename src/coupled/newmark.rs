@@ -147,9 +147,7 @@ pub fn crossing(c: &Crossing) -> Result<NewmarkResult, CoupledError> {
         off += nv;
     }
     let model = Model { bridge: b, wheels, m, c0, k0, fg };
-    let length = c.vehicles.iter().map(|(v, _)| v.length_m()).fold(0.0, f64::max);
-    let t_end = (c.approach_m + b.span_m + length) / c.speed_m_s + c.free_vibration_s;
-    let steps = (t_end / c.dt_s).ceil() as usize;
+    let steps = (c.duration_s() / c.dt_s).ceil() as usize;
     let dt = c.dt_s;
     let g = b.girder_phi.len();
     let mut xd = DVector::zeros(n);

@@ -48,6 +48,15 @@ pub struct Crossing<'a> {
     pub record_history: bool,
 }
 
+impl Crossing<'_> {
+    /// From the start `approach_m` before the bridge until `free_vibration_s` after the last
+    /// contact leaves it, s.
+    pub fn duration_s(&self) -> f64 {
+        let length = self.vehicles.iter().map(|(v, _)| v.length_m()).fold(0.0, f64::max);
+        (self.approach_m + self.bridge.span_m + length) / self.speed_m_s + self.free_vibration_s
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct History {
     pub t_s: Vec<f64>,
@@ -253,7 +262,7 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
         let off = lead.vehicles[vi].offset - 2 * m;
         y_alone[off..off + v.dofs()].copy_from_slice(q.as_slice());
     }
-    let t_end = (c.approach_m + b.span_m + length) / c.speed_m_s + c.free_vibration_s;
+    let t_end = c.duration_s();
     let steps = (t_end / c.dt_s).ceil() as usize;
     // Some contact is on the bridge in [t_on, t_off].
     let (t_on, t_off) = (c.approach_m / c.speed_m_s, (c.approach_m + b.span_m + length) / c.speed_m_s);
@@ -300,7 +309,11 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
         // The step evaluates the contact forces at its start (t, y_n) into s.p_start.
         if n < alone_steps {
             stepper.step(&alone, t, c.dt_s, t_next, &mut y_alone, &mut s_alone, &mut log_alone);
-            twins.forces(&s_alone.p_start, &mut s.p_start);
+            // Off the bridge only the history reads the forces (the tyre statistics and the
+            // static correction start on the bridge, where `expand` hands them over).
+            if hist.is_some() {
+                twins.forces(&s_alone.p_start, &mut s.p_start);
+            }
         } else {
             stepper.step(&sys, t, c.dt_s, t_next, &mut y, &mut s, &mut log);
         }

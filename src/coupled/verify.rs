@@ -114,19 +114,24 @@ fn sprung_reference(m: f64, k: f64, c: f64, v: f64, modes: usize, approach: f64,
         if s == steps {
             break;
         }
-        // Classical RK4 written out again.
-        let k1 = f(t, &y);
-        let y2: Vec<f64> = y.iter().zip(&k1).map(|(a, b)| a + 0.5 * dt * b).collect();
-        let k2 = f(t + 0.5 * dt, &y2);
-        let y3: Vec<f64> = y.iter().zip(&k2).map(|(a, b)| a + 0.5 * dt * b).collect();
-        let k3 = f(t + 0.5 * dt, &y3);
-        let y4: Vec<f64> = y.iter().zip(&k3).map(|(a, b)| a + dt * b).collect();
-        let k4 = f(t + dt, &y4);
-        for i in 0..n {
-            y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        reference_rk4_step(&f, t, dt, &mut y);
     }
     best
+}
+
+/// The classical RK4 step written out again, on allocating closures: the independent
+/// reference solutions' integrator (not `integrate::Rk4`, which they check).
+pub(super) fn reference_rk4_step(f: &dyn Fn(f64, &[f64]) -> Vec<f64>, t: f64, dt: f64, y: &mut [f64]) {
+    let k1 = f(t, y);
+    let y2: Vec<f64> = y.iter().zip(&k1).map(|(a, b)| a + 0.5 * dt * b).collect();
+    let k2 = f(t + 0.5 * dt, &y2);
+    let y3: Vec<f64> = y.iter().zip(&k2).map(|(a, b)| a + 0.5 * dt * b).collect();
+    let k3 = f(t + 0.5 * dt, &y3);
+    let y4: Vec<f64> = y.iter().zip(&k3).map(|(a, b)| a + dt * b).collect();
+    let k4 = f(t + dt, &y4);
+    for i in 0..y.len() {
+        y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
 }
 
 #[test]

@@ -246,16 +246,7 @@ fn beam_reference(m: f64, k: f64, c: f64, v: f64, ei: f64, mu: f64, span: f64, m
     let mut prev = plin(0.0, &y).0;
     for s in 0..steps {
         let t = s as f64 * dt;
-        let k1 = f(t, &y);
-        let y2: Vec<f64> = y.iter().zip(&k1).map(|(a, b)| a + 0.5 * dt * b).collect();
-        let k2 = f(t + 0.5 * dt, &y2);
-        let y3: Vec<f64> = y.iter().zip(&k2).map(|(a, b)| a + 0.5 * dt * b).collect();
-        let k3 = f(t + 0.5 * dt, &y3);
-        let y4: Vec<f64> = y.iter().zip(&k3).map(|(a, b)| a + dt * b).collect();
-        let k4 = f(t + dt, &y4);
-        for i in 0..n {
-            y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        super::verify::reference_rk4_step(&f, t, dt, &mut y);
         let w: f64 = -(0..modes).map(|i| a * ((i + 1) as f64 * PI / 2.0).sin() * y[i]).sum::<f64>();
         best = best.max(w);
         let p = plin(t + dt, &y).0;
