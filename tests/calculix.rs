@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use repro::bridge::calculix::{dat_frequencies, input_deck};
-use repro::config::Plan;
-use repro::stages::modes;
+use repro::plan::Plan;
+use repro::stage_modes as modes;
 
 /// Modes compared, and the tolerance on each (relative).
 const MODES: usize = 10;
@@ -36,7 +36,8 @@ fn run_ccx(dir: &Path, job: &str) -> Vec<f64> {
 #[test]
 fn calculix_matches_the_first_ten_modes_of_bridges_2_and_5() {
     if !ccx_installed() {
-        println!("SKIPPED: ccx (CalculiX) is not installed; `apt-get install calculix-ccx` runs this comparison");
+        assert!(std::env::var_os("REPRO_REQUIRE_CCX").is_none(), "REPRO_REQUIRE_CCX is set (.ci/run) and ccx (CalculiX) is not installed");
+        println!("SKIPPED: ccx (CalculiX) is not installed; `apt-get install calculix-ccx` runs this comparison (REPRO_REQUIRE_CCX=1 makes this a failure)");
         return;
     }
     let plan = Plan::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/pipeline.toml"))).unwrap();
@@ -45,10 +46,10 @@ fn calculix_matches_the_first_ten_modes_of_bridges_2_and_5() {
         Err(_) => vec![2, 5],
     };
     let mut worst: f64 = 0.0;
-    let params = modes::Params::of(&plan);
+    let params = repro::stages::modes_params(&plan);
     for id in ids {
         let b = plan.bridge(id).unwrap();
-        let spec = repro::study::bridge_spec(b, &plan.modes);
+        let spec = repro::bridge::plan::bridge_spec(b, &plan.modes);
         // The modes stage's solve, before calibration: `uncalibrated_freq_hz`.
         let ours = modes::solve(&params, b, None).unwrap();
         let dir = work_dir(&format!("b{id}"));

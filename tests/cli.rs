@@ -154,8 +154,15 @@ fn run_all_completes_and_a_second_run_is_fresh() {
     let manifest: serde_json::Value = serde_json::from_slice(&d.read("results/manifest.json")).unwrap();
     let rec = &manifest["files"]["results/profiles_stats.parquet"];
     assert_eq!(rec["stage"], "profiles");
-    assert!(rec["rustc"].as_str().unwrap().starts_with("rustc"), "{rec}");
     assert_eq!(rec["params"]["road"]["bands"], 200);
+    // Nothing volatile in the manifest: a rerun of the same code changes no committed byte.
+    let keys: Vec<&String> = rec.as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["crate_version", "hash", "key", "params", "stage"], "{rec}");
+    // The provenance goes to the run log beside the cache, one line per publish.
+    let log = String::from_utf8(d.read("cache/runs.jsonl")).unwrap();
+    let first: serde_json::Value = serde_json::from_str(log.lines().next().unwrap()).unwrap();
+    assert!(first["unix_time_s"].as_u64().unwrap() > 1_700_000_000 && first["files"].as_array().unwrap().len() > 10, "{first}");
+    assert!(first.get("git_commit").is_some() && first.get("host").is_some(), "{first}");
 }
 
 #[test]
@@ -427,7 +434,7 @@ fn simulate_runs_one_crossing_and_reports_json() {
     assert_eq!(o.code(), 0, "{}", o.all());
     let j: serde_json::Value = serde_json::from_str(o.stdout().trim()).unwrap();
     d.run(&["run", "coupled"]);
-    let t = repro::pipeline::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
+    let t = repro::engine::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
     let row = (0..t.height()).find(|&i| t.f64s("speed_kmh").unwrap()[i] == 30.0 && t.strs("road_class").unwrap()[i] == "good" && t.i64s("replicate").unwrap()[i] == 2 && t.i64s("girder").unwrap()[i] == j["girder"].as_i64().unwrap()).unwrap();
     assert_eq!(t.f64s("rd_m").unwrap()[row], j["rd_m"].as_f64().unwrap());
     // Bad input: exit 2 naming the key.
@@ -499,7 +506,7 @@ set = { "coupled.no_such_key" = "x" }
     assert!(line.contains("; 0 cases computed") && !line.contains("coupled"), "{line}");
     let line = o.stdout().lines().find(|l| l.starts_with("damping 0.05")).unwrap().to_string();
     assert!(line.contains("coupled") && !line.contains(" 0 cases computed"), "{line}");
-    let table = repro::pipeline::Table::from_parquet(&d.read("results/sensitivity.parquet")).unwrap();
+    let table = repro::engine::Table::from_parquet(&d.read("results/sensitivity.parquet")).unwrap();
     let (variant, metric) = (table.strs("variant").unwrap(), table.strs("metric").unwrap());
     let per = metric.iter().filter(|m| variant[0] == "base" && !m.is_empty()).count() / 3;
     assert_eq!(table.height(), 3 * per, "base and two variants, the same metrics each");
@@ -508,7 +515,7 @@ set = { "coupled.no_such_key" = "x" }
     let at = |v: &str, m: &str| (0..table.height()).find(|&i| variant[i] == v && metric[i] == m).map(|i| value[i]).unwrap();
     assert!(at("damping 0.05", "mean IM, poor") < at("base", "mean IM, poor"), "more damping, smaller IM");
     assert_eq!(at("merged intervals", "mean IM, poor"), at("base", "mean IM, poor"), "statistics do not change the impact factors");
-    let (w, h, ink) = repro::plot::inspect(&d.read("figures/sensitivity.png")).unwrap();
+    let (w, h, ink) = common::inspect::inspect(&d.read("figures/sensitivity.png")).unwrap();
     assert!(w > 0 && h > 0 && ink > 0.01);
     let md = String::from_utf8(d.read("results/SENSITIVITY.md")).unwrap();
     assert!(md.contains("mean IM grows with road class") && md.contains("Not run: variant \"not a key\""), "{md}");
@@ -540,7 +547,7 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
     ];
     for (f, size) in want {
         let bytes = a.read(&format!("figures/{f}"));
-        let (w, h, ink) = repro::plot::inspect(&bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let (w, h, ink) = common::inspect::inspect(&bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert_eq!((w, h), size, "{f}");
         assert!(ink > 0.01, "{f} is blank: {ink}");
         assert_eq!(bytes, b.read(&format!("figures/{f}")), "{f} differs between runs");
@@ -676,7 +683,7 @@ fn road_summarises_a_measured_profile() {
     assert!((j["proposed_im"].as_f64().unwrap() - 6.0 * 0.33).abs() < 1e-12, "{j}");
     assert_eq!(j["iri"]["segments"].as_array().unwrap().len(), 6, "{j}");
     assert!(j["iri"]["overall_m_per_km"].as_f64().unwrap() > 1.0);
-    let (w, h, ink) = repro::plot::inspect(&d.read("fig/road.png")).unwrap();
+    let (w, h, ink) = common::inspect::inspect(&d.read("fig/road.png")).unwrap();
     assert!(w == 900 && h == 3 * 380 && ink > 0.02, "{w} {h} {ink}");
     // The same profile as ERD (two channels, mm, scale factor 0.001 on integer micrometres).
     let text = repro::road::sample::csv();

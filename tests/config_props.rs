@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use proptest::prelude::*;
-use repro::config::{ConfigError, Plan};
+use repro::plan::{ConfigError, Plan};
 
 const PAPER: &str = include_str!("../pipeline.toml");
 
@@ -26,7 +26,7 @@ fn check(text: &str) -> Result<(), String> {
             for id in pipeline.ids() {
                 pipeline.stage(id).unwrap().params_value(&plan).map_err(|e| format!("{id}: {e}"))?;
             }
-            let _ = repro::study::crossings(&plan);
+            let _ = repro::study::cells(&plan.design);
             Ok(())
         }
         Err(ConfigError::Invalid { key, .. }) if key.is_empty() => Err("an Invalid error without a key".into()),

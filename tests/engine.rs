@@ -3,7 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use repro::pipeline::{CaseSpec, Code, Column, Ctx, Dirty, Mode, Node, Output, Pipeline, Report, Stage, StageError, State, Store, Table, Walk};
+use repro::engine::{wire, CaseSpec, Code, Column, Ctx, Dirty, Fingerprints, Mode, Output, Pipeline, Report, Stage, StageError, State, Store, Table, Walk};
 use serde::Serialize;
 use serde_json::json;
 
@@ -44,13 +44,11 @@ struct Px {
 
 /// `a` publishes x / 10: changing x inside a decade leaves its output bytes unchanged.
 struct A;
-impl Stage<P> for A {
+impl Stage for A {
     type Params = Px;
     const ID: &'static str = "a";
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = "pkg-a";
     const DEPS: &'static [&'static str] = &[];
-    fn code(&self) -> Result<Code, StageError> { Ok(Code::fixed("code-a")) }
-    fn params(&self, p: &P) -> Px { Px { x: p.x, calls: p.calls.clone() } }
     fn run(&self, p: &Px, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         p.calls.lock().unwrap().push("a".into());
         Ok(vec![Output::table("out", &one(p.x / 10), Some("a.parquet"))?])
@@ -65,13 +63,11 @@ struct Py {
 }
 
 struct B;
-impl Stage<P> for B {
+impl Stage for B {
     type Params = Py;
     const ID: &'static str = "b";
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = "pkg-b";
     const DEPS: &'static [&'static str] = &["a"];
-    fn code(&self) -> Result<Code, StageError> { Ok(Code::fixed("code-b")) }
-    fn params(&self, p: &P) -> Py { Py { y: p.y, calls: p.calls.clone() } }
     fn run(&self, p: &Py, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         p.calls.lock().unwrap().push("b".into());
         let v = read(ctx, "a")? + p.y;
@@ -90,13 +86,11 @@ struct Pc {
 
 /// `c` has one cached case per entry of `cases`, keyed by the case value and b's output hash.
 struct C;
-impl Stage<P> for C {
+impl Stage for C {
     type Params = Pc;
     const ID: &'static str = "c";
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = "pkg-c";
     const DEPS: &'static [&'static str] = &["b"];
-    fn code(&self) -> Result<Code, StageError> { Ok(Code::fixed("code-c")) }
-    fn params(&self, p: &P) -> Pc { Pc { cases: p.cases.clone(), fail_case: p.fail_case, calls: p.calls.clone() } }
     fn run(&self, p: &Pc, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let b = read(ctx, "b")?;
         let hb = ctx.input_hash("b", "out")?.to_string();
@@ -113,8 +107,19 @@ impl Stage<P> for C {
     }
 }
 
+/// The test stages' code fingerprints: each stands for itself.
+fn prints() -> Fingerprints {
+    Fingerprints::new(["a", "b", "c"].map(|s| (format!("pkg-{s}"), Code::fixed(&format!("code-{s}")))))
+}
+
 fn pipeline() -> Pipeline<P> {
-    Pipeline::new(vec![Box::new(A), Box::new(B), Box::new(C)]).unwrap()
+    let prints = prints();
+    Pipeline::new(vec![
+        wire(A, |p: &P| Px { x: p.x, calls: p.calls.clone() }, &prints),
+        wire(B, |p: &P| Py { y: p.y, calls: p.calls.clone() }, &prints),
+        wire(C, |p: &P| Pc { cases: p.cases.clone(), fail_case: p.fail_case, calls: p.calls.clone() }, &prints),
+    ])
+    .unwrap()
 }
 
 fn run(store: &Store, p: &P) -> Vec<Report> {
@@ -292,16 +297,14 @@ fn concurrent_runs_on_one_cache_both_finish_with_the_same_results() {
 #[test]
 fn a_bad_dag_is_refused() {
     struct Orphan;
-    impl Stage<P> for Orphan {
+    impl Stage for Orphan {
         type Params = ();
         const ID: &'static str = "orphan";
-        const FILE: &'static str = file!();
+        const PACKAGE: &'static str = "pkg-orphan";
         const DEPS: &'static [&'static str] = &["nowhere"];
-        fn code(&self) -> Result<Code, StageError> { Ok(Code::fixed("")) }
-        fn params(&self, _: &P) {}
         fn run(&self, _: &(), _: &Ctx) -> Result<Vec<Output>, StageError> { Ok(vec![]) }
     }
-    assert!(Pipeline::new(vec![Box::new(Orphan) as Box<dyn Node<P>>]).is_err());
+    assert!(Pipeline::new(vec![wire(Orphan, |_: &P| (), &prints())]).is_err());
     assert!(pipeline().closure(&["zzz".into()]).unwrap_err().contains("unknown stage `zzz`"));
     assert_eq!(pipeline().closure(&["b".into()]).unwrap(), [0, 1]);
 }

@@ -163,7 +163,8 @@ fn fifty_corrupted_cache_files_are_detected_or_recomputed() {
     let (want, _) = reference(&config);
     let d = Dir::new(&config);
     assert_eq!(d.run(&["run", "all"]).code(), 0);
-    let files = files(&d.path().join("cache"));
+    // The run log (`cache/runs.jsonl`) is provenance the runs only append to, never a cache entry.
+    let files: Vec<PathBuf> = files(&d.path().join("cache")).into_iter().filter(|p| !p.ends_with("runs.jsonl")).collect();
     assert!(files.len() >= 50, "{} cache files", files.len());
     let mut rng = Rng(50);
     let mut pick: Vec<PathBuf> = files.clone();
@@ -232,10 +233,12 @@ impl Tmpfs {
         match o {
             Ok(o) if o.status.success() => Some(Tmpfs(dir.to_path_buf())),
             Ok(o) => {
-                eprintln!("SKIPPED: cannot mount a tmpfs here (needs root): {}", String::from_utf8_lossy(&o.stderr).trim());
+                assert!(std::env::var_os("REPRO_REQUIRE_TMPFS").is_none(), "REPRO_REQUIRE_TMPFS is set (.ci/run) and no tmpfs can be mounted");
+                eprintln!("SKIPPED: cannot mount a tmpfs here (needs root; REPRO_REQUIRE_TMPFS=1 makes this a failure): {}", String::from_utf8_lossy(&o.stderr).trim());
                 None
             }
             Err(e) => {
+                assert!(std::env::var_os("REPRO_REQUIRE_TMPFS").is_none(), "REPRO_REQUIRE_TMPFS is set (.ci/run) and no tmpfs can be mounted");
                 eprintln!("SKIPPED: cannot run mount: {e}");
                 None
             }

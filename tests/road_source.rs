@@ -6,7 +6,7 @@ mod common;
 use std::path::PathBuf;
 
 use common::Dir;
-use repro::config::Plan;
+use repro::plan::Plan;
 use repro::road::classify::{self, ISO_N0};
 use repro::road::measured::{self, Format};
 use repro::road::psd::PAPER_W;
@@ -62,7 +62,7 @@ fn a_file_window_is_the_file_at_its_offset_and_offsets_follow_the_stream() {
         let RoadSpec::Window(w) = spec_of(&p.road, &c, span, p.seed) else { panic!("a file road gives windows") };
         let prof = profile_of(&RoadSpec::Window(w.clone()), p.seed, &c.id());
         // The grid is the synthetic one: from -(approach + lead) to span + run-out on road.spacing_m.
-        assert_eq!((prof.x0_m, prof.spacing_m, prof.elevation_m.len()), (-45.0, 0.05, repro::config::profile_points(&p.road, span)));
+        assert_eq!((prof.x0_m, prof.spacing_m, prof.elevation_m.len()), (-45.0, 0.05, repro::plan::profile_points(&p.road, span)));
         // Window values are the file's samples at the offset, bit for bit (the grids coincide).
         let i0 = ((w.start_m - u.x0_m) / u.spacing_m).round() as usize;
         assert!((w.start_m - (u.x0_m + i0 as f64 * u.spacing_m)).abs() < 1e-12);
@@ -197,7 +197,7 @@ fn a_matched_and_a_file_study_run_and_report() {
         d.write("road.csv", &std::fs::read_to_string(root().join("data/measured_class_d.csv")).unwrap());
         let o = d.run(&["run", "all"]);
         assert_eq!(o.code(), 0, "{source}: {}", o.all());
-        let stats = repro::pipeline::Table::from_parquet(&d.read("results/profiles_stats.parquet")).unwrap();
+        let stats = repro::engine::Table::from_parquet(&d.read("results/profiles_stats.parquet")).unwrap();
         let (t, m) = (stats.f64s("target_variance_m2").unwrap()[0], stats.f64s("measured_variance_m2").unwrap()[0]);
         assert!(t > 0.0 && m > 0.0 && (m / t).ln().abs() < 1.0, "{source}: variance {m} vs {t}");
         // `repro simulate` with the pipeline's bridge builds the crossing's road with the same
@@ -207,7 +207,7 @@ fn a_matched_and_a_file_study_run_and_report() {
         assert_eq!(o.code(), 0, "{source}: {}", o.all());
         let line: serde_json::Value = serde_json::from_str(o.stdout().lines().last().unwrap()).unwrap();
         let g = line["girder"].as_i64().unwrap();
-        let c = repro::pipeline::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
+        let c = repro::engine::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
         let (rep, gir, rd) = (c.i64s("replicate").unwrap(), c.i64s("girder").unwrap(), c.f64s("rd_m").unwrap());
         let row = (0..rd.len()).find(|&i| rep[i] == 2 && gir[i] == g).unwrap();
         assert_eq!(line["rd_m"].as_f64().unwrap().to_bits(), rd[row].to_bits(), "{source}: {line}");

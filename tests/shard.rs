@@ -10,8 +10,8 @@ use std::process::Command;
 
 use common::{files, Dir, Out};
 
-use repro::pipeline::store::Lookup;
-use repro::pipeline::Store;
+use repro::engine::store::Lookup;
+use repro::engine::Store;
 
 /// configs/reduced.toml: 2 bridges, 2 load cases, 2 speeds, 2 classes, 3 replicates.
 const CASES: usize = 48;
@@ -229,7 +229,7 @@ fn concurrent_writers_and_readers_of_one_key_never_see_a_partial_entry() {
     });
     let Lookup::Hit(e) = store.get_case("coupled", &key) else { panic!("the entry must be there") };
     assert_eq!(e.result, result);
-    let hash = repro::pipeline::key::content_hash(&blob);
+    let hash = repro::engine::key::content_hash(&blob);
     assert_eq!(store.get_object(&hash).unwrap(), blob);
 }
 

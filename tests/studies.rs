@@ -8,13 +8,12 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use rayon::prelude::*;
-use repro::config::Plan;
+use repro::plan::Plan;
 use repro::coupled::{ContactLaw, ModalBridge};
 use repro::road::RoadClass;
-use repro::stages::coupled::run_case;
-use repro::stages::modes;
-use repro::stages::profiles;
-use repro::study::{crossings, modal_bridge, profile_of, read_bridge, Cell, Settings};
+use repro::stage_coupled::run_case;
+use repro::stage_modes as modes;
+use repro::study::{modal_bridge, profile_of, read_bridge, Cell};
 
 /// The paper's plan with a reduced design.
 fn plan(bridges: &[u32], load_cases: &[u8], speeds: &[f64], classes: &[RoadClass], replicates: u32) -> Plan {
@@ -29,9 +28,9 @@ fn plan(bridges: &[u32], load_cases: &[u8], speeds: &[f64], classes: &[RoadClass
 }
 
 fn bridges(plan: &Plan) -> BTreeMap<(u32, u8), ModalBridge> {
-    let (solved, scale) = modes::compute(&modes::Params::of(plan)).unwrap();
+    let (solved, scale) = modes::compute(&repro::stages::modes_params(plan)).unwrap();
     let truck = plan.vehicle.truck.model();
-    let settings = Settings::of(plan);
+    let settings = repro::stages::settings(plan);
     let mut out = BTreeMap::new();
     for (s, k) in solved.iter().zip(&scale) {
         let (deck, girders, spectrum) = modes::tables_of(s, *k);
@@ -47,7 +46,7 @@ fn bridges(plan: &Plan) -> BTreeMap<(u32, u8), ModalBridge> {
 /// separations.
 fn run(plan: &Plan, mbs: &BTreeMap<(u32, u8), ModalBridge>, cells: &[Cell]) -> Vec<(f64, f64, u64)> {
     let truck = plan.vehicle.truck.model();
-    let (settings, pp) = (Settings::of(plan), profiles::Params::of(plan));
+    let (settings, pp) = (repro::stages::settings(plan), repro::stages::profiles_params(plan));
     cells
         .par_iter()
         .map(|c| {
@@ -75,7 +74,7 @@ fn by_class(cells: &[Cell], v: &[f64], class: RoadClass) -> Vec<f64> {
 /// length. Returns, per class, the largest |change| beyond `from_m` relative to the mean.
 fn approach_study(plan: &mut Plan, lengths: &[f64], print: bool) -> Vec<(RoadClass, f64, f64)> {
     let mbs = bridges(plan);
-    let cells = crossings(plan);
+    let cells = repro::study::cells(&plan.design);
     let mut ims = Vec::new();
     for &a in lengths {
         plan.road.approach_m = a;
@@ -139,7 +138,7 @@ fn approach_length_study() {
 /// max |IM(dt) - IM(dt / 4)| at 120 km/h on a very poor road.
 fn dt_study(p: &mut Plan, print: bool) -> f64 {
     let mbs = bridges(p);
-    let cells = crossings(p);
+    let cells = repro::study::cells(&p.design);
     let dt = p.coupled.dt_s;
     let coarse = run(p, &mbs, &cells);
     p.coupled.dt_s = dt / 4.0;
@@ -179,7 +178,7 @@ fn time_step_study() {
 fn linear_against_unilateral_study() {
     let mut p = plan(&[1, 2, 5], &[1, 2], &[30.0, 75.0, 120.0], &RoadClass::ROUGH, 20);
     let mbs = bridges(&p);
-    let cells = crossings(&p);
+    let cells = repro::study::cells(&p.design);
     let u = run(&p, &mbs, &cells);
     p.coupled.contact = ContactLaw::Linear;
     let l = run(&p, &mbs, &cells);

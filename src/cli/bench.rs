@@ -3,9 +3,10 @@
 
 use std::time::Instant;
 
-use crate::config::Plan;
-use crate::stages::{coupled, modes};
-use crate::study::{self, Settings};
+use crate::plan::Plan;
+use crate::stages::{modes_params, profiles_params};
+use crate::{stage_coupled as coupled, stage_modes as modes};
+use crate::study;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -20,7 +21,7 @@ fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
 }
 
 pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
-    let params = modes::Params::of(plan);
+    let params = modes_params(plan);
     let mut times = Vec::new();
     let mut dofs = 0;
     for _ in 0..repeat {
@@ -70,12 +71,12 @@ pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
 /// coupled stage builds them (the study layer), from the same tables.
 pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     use rayon::prelude::*;
-    let mp = modes::Params::of(plan);
+    let mp = modes_params(plan);
     let (solved, scale) = modes::compute(&mp).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let settings = Settings::of(plan);
+    let settings = crate::stages::settings(plan);
     let truck = plan.vehicle.truck.model();
-    let profiles_params = crate::stages::profiles::Params::of(plan);
-    let all = study::crossings(plan);
+    let profiles = profiles_params(plan);
+    let all = crate::study::cells(&plan.design);
     let sample: Vec<_> = all.iter().filter(|c| c.replicate == 1).cloned().collect();
     let mut bridges = std::collections::BTreeMap::new();
     for (s, k) in solved.iter().zip(&scale) {
@@ -85,7 +86,7 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
             bridges.insert((s.id, lc), study::modal_bridge(&settings, &data, &truck, &settings.lanes(lc))?);
         }
     }
-    let profiles: Vec<_> = sample.iter().map(|c| study::profile_of(&profiles_params.spec(c), plan.seed, &c.id())).collect();
+    let profiles: Vec<_> = sample.iter().map(|c| study::profile_of(&profiles.spec(c), plan.seed, &c.id())).collect();
     let steps_of = |c: &study::Cell| {
         let mb = &bridges[&(c.bridge, c.load_case)];
         let v = c.speed_kmh / 3.6;

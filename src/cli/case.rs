@@ -87,7 +87,7 @@ impl CaseFile {
 
 /// Reads and checks a case file.
 pub fn load(path: &Path) -> Result<CaseFile, CaseError> {
-    let text = crate::config::read_text(path, crate::config::MAX_FILE_BYTES).map_err(|e| CaseError::Read { path: path.to_path_buf(), why: e.to_string() })?;
+    let text = crate::plan::read_text(path, crate::plan::MAX_FILE_BYTES).map_err(|e| CaseError::Read { path: path.to_path_buf(), why: e.to_string() })?;
     parse(&text, path)
 }
 

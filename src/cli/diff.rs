@@ -5,10 +5,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::config::Plan;
-use crate::pipeline::key::{explain, value_diff};
-use crate::pipeline::Artifact;
-use crate::pipeline::{Column, Mode, Pipeline, Publish, Report, Store, Table, Walk};
+use crate::plan::Plan;
+use crate::engine::key::{explain, value_diff};
+use crate::engine::Artifact;
+use crate::engine::{Column, Mode, Pipeline, Publish, Report, Store, Table, Walk};
 
 pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_rows: usize, progress: bool) -> anyhow::Result<i32> {
     let (pa, pb) = (super::exit::load_plan(a)?, super::exit::load_plan(b)?);
@@ -34,7 +34,7 @@ pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_ro
             (_, _, true) => {
                 failed = true;
                 let s = |r: &Report| match &r.state {
-                    crate::pipeline::State::Failed(e) => format!("failed: {e}"),
+                    crate::engine::State::Failed(e) => format!("failed: {e}"),
                     _ => "ran".into(),
                 };
                 format!("A {}; B {}", s(x), s(y))

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::config::Plan;
+use crate::plan::Plan;
 
 /// An error that carries its exit code.
 #[derive(Debug)]

@@ -8,9 +8,9 @@
 
 use std::path::PathBuf;
 
-use crate::config::Plan;
-use crate::pipeline::store::Live;
-use crate::pipeline::{Mode, Pipeline, State, Store, Walk};
+use crate::plan::Plan;
+use crate::engine::store::Live;
+use crate::engine::{Mode, Pipeline, State, Store, Walk};
 
 pub fn gc(pipeline: &Pipeline<Plan>, store: &Store, configs: &[PathBuf], dry_run: bool) -> anyhow::Result<i32> {
     let mut live = Live::default();

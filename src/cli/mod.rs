@@ -19,8 +19,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use crate::pipeline::publish::Destinations;
-use crate::pipeline::{Mode, Report, Store, Walk};
+use crate::engine::publish::Destinations;
+use crate::engine::{Mode, Report, Store, Walk};
 
 pub use exit::{load_plan, usage, Exit};
 
@@ -59,7 +59,7 @@ pub enum Command {
         /// Compute only shard K of N of the case-level work into the cache, then stop (no
         /// downstream stages, nothing published); a later run without --shard assembles.
         #[arg(long, value_name = "K/N", conflicts_with = "dry_run")]
-        shard: Option<crate::pipeline::Shard>,
+        shard: Option<crate::engine::Shard>,
     },
     /// Every stage: fresh, stale (with the reason) or missing.
     Status,
@@ -199,7 +199,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
             }
             sweep(cli, &store);
             let reports = walk.walk(stages, Mode::Execute).map_err(usage)?;
-            let ok = reports.iter().all(|r| r.state.is_fresh() || matches!(r.state, crate::pipeline::State::Computed { .. }));
+            let ok = reports.iter().all(|r| r.state.is_fresh() || matches!(r.state, crate::engine::State::Computed { .. }));
             if ok {
                 publish(cli, &reports)?;
             }
@@ -243,7 +243,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
             let walk = Walk { pipeline: &pipeline, plan: &plan, store: &store, progress };
             sweep(cli, &store);
             let reports = walk.walk(&["report".into()], Mode::Execute).map_err(usage)?;
-            if let Some(bad) = reports.iter().find(|r| r.state.is_error() || matches!(r.state, crate::pipeline::State::Waiting { .. })) {
+            if let Some(bad) = reports.iter().find(|r| r.state.is_error() || matches!(r.state, crate::engine::State::Waiting { .. })) {
                 show::run(&reports);
                 anyhow::bail!("stage {} did not complete; nothing to verify (and nothing published)", bad.stage);
             }
@@ -252,7 +252,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
                 anyhow::bail!("the published files are not the set manifest.json records");
             }
             let art = reports.iter().flat_map(|r| r.outputs.iter()).find(|a| a.record.name == "verification").expect("the report stage writes it");
-            verify::print(&crate::pipeline::Table::from_parquet(&art.bytes)?)
+            verify::print(&crate::engine::Table::from_parquet(&art.bytes)?)
         }
         Command::Sweep { sweep, check } => sweep::sweep(&pipeline, &store, sweep, &cli.results_dir, &destinations(cli).figures, progress, *check),
         Command::Simulate { case, out } => simulate::simulate(&cli.config, &store, case, out),
@@ -267,7 +267,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
                 let ids: Vec<String> = plan.bridges.iter().map(|b| b.id.to_string()).collect();
                 return Err(usage(format!("--bridge {bridge}: no such bridge in {}; ids are {}", cli.config.display(), ids.join(", "))));
             };
-            let spec = crate::study::bridge_spec(b, &plan.modes);
+            let spec = crate::bridge::plan::bridge_spec(b, &plan.modes);
             spec.check().map_err(|e| usage(format!("bridge {bridge}: {e}")))?;
             let deck = match format.as_str() {
                 "calculix" => crate::bridge::calculix::input_deck(&spec, &spec.mesh(), &format!("repro bridge {bridge}"), *modes),
@@ -291,13 +291,13 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
 
 fn destinations(cli: &Cli) -> Destinations {
     let figures = cli.figures_dir.clone().unwrap_or_else(|| cli.results_dir.with_file_name("figures"));
-    Destinations { results: cli.results_dir.clone(), figures }
+    Destinations { results: cli.results_dir.clone(), figures, run_log: Some(cli.cache_dir.join("runs.jsonl")) }
 }
 
 /// Removes temporary files that killed runs left in the cache and the output directories.
 fn sweep(cli: &Cli, store: &Store) {
     let d = destinations(cli);
-    let n = crate::pipeline::store::sweep_temps(&[store.root(), &d.results, &d.figures]);
+    let n = crate::engine::store::sweep_temps(&[store.root(), &d.results, &d.figures]);
     if n > 0 {
         eprintln!("note: removed {n} temporary file(s) left by interrupted runs");
     }

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde_json::json;
 
-use crate::config::Plan;
+use crate::plan::Plan;
 use crate::plot::{self, Bars, Chart, Series, COLORS};
 use crate::road::classify::{self, Method, ISO_N0};
 use crate::road::measured::{self, Format, Measured};
@@ -23,7 +23,7 @@ fn bad(msg: String) -> anyhow::Error {
 /// Reads and parses a profile file; any problem is exit 2, naming the file and the line.
 pub fn read_profile(path: &Path, format: Option<Format>) -> anyhow::Result<(Measured, Format)> {
     let format = format.unwrap_or_else(|| Format::guess(&path.to_string_lossy()));
-    let text = crate::config::read_text(path, crate::config::MAX_PROFILE_BYTES).map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+    let text = crate::plan::read_text(path, crate::plan::MAX_PROFILE_BYTES).map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
     let m = measured::read(&text, format).map_err(|e| bad(format!("{}: {e}", path.display())))?;
     Ok((m, format))
 }
@@ -119,7 +119,7 @@ pub fn road(plan: &Plan, a: &Args) -> anyhow::Result<i32> {
     });
     let png = plot::png(&charts(&u, &ir, &cl, &n, &g, &m.tracks[k].name), 1, (900, 380)).map_err(anyhow::Error::msg)?;
     std::fs::create_dir_all(a.out)?;
-    crate::pipeline::store::write_atomic(&a.out.join("road.png"), &png)?;
+    crate::engine::store::write_atomic(&a.out.join("road.png"), &png)?;
     println!("{summary}");
     Ok(0)
 }

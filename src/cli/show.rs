@@ -1,6 +1,6 @@
 //! How reports are printed.
 
-use crate::pipeline::{Report, State, Store};
+use crate::engine::{Report, State, Store};
 
 fn line(r: &Report) -> String {
     match &r.state {
@@ -66,7 +66,7 @@ pub fn status(reports: &[Report]) {
 
 /// Why `stage` would rerun. `code` is the stage's current code fingerprint: while an upstream
 /// stage must run first the key is not known yet, but a change of the stage's own code is.
-pub fn explain(stage: &str, reports: &[Report], store: &Store, code: Option<&crate::pipeline::Code>) {
+pub fn explain(stage: &str, reports: &[Report], store: &Store, code: Option<&crate::engine::Code>) {
     let Some(r) = reports.iter().find(|r| r.stage == stage) else { return };
     match &r.state {
         State::Fresh => println!("{stage} is fresh: key {} matches the cache", r.key.as_deref().unwrap_or("")),
@@ -81,9 +81,7 @@ pub fn explain(stage: &str, reports: &[Report], store: &Store, code: Option<&cra
             println!("{stage} depends on {upstream}, which must run first; it reruns if {upstream}'s outputs change.");
             if let (Some(code), Some(old)) = (code, store.get_ref(stage)) {
                 if old.code != code.hash {
-                    let names: std::collections::BTreeSet<&String> = old.sources.keys().chain(code.sources.keys()).collect();
-                    let files: Vec<&str> = names.into_iter().filter(|f| old.sources.get(*f) != code.sources.get(*f)).map(|f| f.as_str()).collect();
-                    println!("{stage} would rerun in any case: source changed: {}", files.join(", "));
+                    println!("{stage} would rerun in any case: {}", crate::engine::key::code_change(&old.sources, &code.sources));
                 }
             }
             explain(upstream, reports, store, None);

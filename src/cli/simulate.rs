@@ -19,9 +19,9 @@ use anyhow::Context;
 use serde_json::json;
 
 use super::case::{self, BridgeCase, CaseFile, RoadCase, VehicleCase};
-use crate::config::{Plan, RoadPlan};
+use crate::plan::{Plan, RoadPlan};
 use crate::coupled::{History, ModalBridge};
-use crate::pipeline::{Mode, Store, Table, Walk};
+use crate::engine::{Mode, Store, Table, Walk};
 use crate::plot::{self, Chart, Series, COLORS};
 use crate::road::{Profile, ProfileSpec, Psd, RoadClass};
 use crate::study::{self, Cell, RoadSpec, Settings, WindowSpec};
@@ -52,7 +52,7 @@ pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyh
     };
     // Settings: the pipeline's for a pipeline bridge, the case's own (with stated defaults) for a beam.
     let mut settings = match (&case.bridge, plan) {
-        (BridgeCase::Pipeline { .. }, Some(p)) => Settings::of(p),
+        (BridgeCase::Pipeline { .. }, Some(p)) => crate::stages::settings(p),
         (BridgeCase::Beam { damping_ratio, .. }, _) => Settings {
             dt_s: 0.0,
             damping_ratio: *damping_ratio,
@@ -117,14 +117,14 @@ pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyh
     let g = (0..res.rs_m.len()).max_by(|&a, &b| res.rs_m[a].total_cmp(&res.rs_m[b])).unwrap_or(0);
     let h = res.history.as_ref().context("the crossing recorded no history")?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create --out {}", out.display()))?;
-    let parquet = crate::stages::coupled::history_table(h).to_parquet()?;
-    crate::pipeline::store::write_atomic(&out.join("history.parquet"), &parquet)?;
+    let parquet = stage_coupled::history_table(h).to_parquet()?;
+    crate::engine::store::write_atomic(&out.join("history.parquet"), &parquet)?;
     let road_label = match &r.road {
         RoadCase::Class { class, .. } => format!("{} road", class.name().replace('_', " ")),
         RoadCase::File { path } => format!("road {}", path.file_name().map_or(String::new(), |n| n.to_string_lossy().to_string())),
     };
     let png = plot::png(&[history_chart(h, g, &label, r.speed_kmh, &road_label)], 1, (900, 420)).map_err(anyhow::Error::msg)?;
-    crate::pipeline::store::write_atomic(&out.join("deflection.png"), &png)?;
+    crate::engine::store::write_atomic(&out.join("deflection.png"), &png)?;
     let line = json!({
         "girder": g + 1, "rd_m": res.rd_m[g], "rs_m": res.rs_m[g], "im": (res.rd_m[g] - res.rs_m[g]) / res.rs_m[g],
         "min_tyre_force_n": res.min_tyre_force_n, "liftoff": res.liftoff, "steps": res.steps, "dt_s": settings.dt_s,
@@ -146,7 +146,7 @@ fn pipeline_bridge(plan: &Plan, store: &Store, cfg: &Path, id: u32, settings: &S
     let walk = Walk { pipeline: &crate::stages::pipeline(), plan, store, progress: false };
     let reports = walk.walk(&["modes".to_string()], Mode::Execute).map_err(anyhow::Error::msg)?;
     let rep = &reports[0];
-    if let crate::pipeline::State::Failed(e) = &rep.state {
+    if let crate::engine::State::Failed(e) = &rep.state {
         anyhow::bail!("stage modes failed: {e}");
     }
     let get = |n: &str| -> anyhow::Result<Table> {
@@ -188,8 +188,8 @@ fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, s: &Settings, brid
     if let RoadCase::File { path } = &case.run.road {
         // x from the entry support; zero outside the file's range (linear interpolation).
         let (m, _) = super::road::read_profile(path, None)?;
-        let x0 = crate::config::profile_x0_m(&road);
-        let points = crate::config::profile_points(&road, bridge.span_m);
+        let x0 = crate::plan::profile_x0_m(&road);
+        let points = crate::plan::profile_points(&road, bridge.span_m);
         return Ok(m.crossing_profile(0, x0, road.spacing_m, points));
     }
     let spec: ProfileSpec = study::class_spec(&road, cell.class, bridge.span_m);

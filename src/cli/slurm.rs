@@ -75,7 +75,7 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
     }
     // A bad configuration is found here, not by N jobs on the cluster.
     let plan = load_plan(cli.config)?;
-    let cases = crate::study::crossings(&plan).len();
+    let cases = crate::study::cells(&plan.design).len();
 
     let abs = |p: &Path| std::path::absolute(p).with_context(|| format!("cannot make {} absolute", p.display()));
     let config = abs(cli.config)?;
@@ -103,7 +103,7 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
     };
     let n = a.shards;
     let pipeline = crate::stages::pipeline();
-    let upstream = pipeline.stage(crate::stages::coupled::ID).map(|s| s.deps().join(" ")).unwrap_or_default();
+    let upstream = pipeline.stage(stage_coupled::ID).map(|s| s.deps().join(" ")).unwrap_or_default();
     let prepare = format!(
         "{}# Written by `repro slurm`: the stages upstream of the crossings, once, before the array.\n\
          set -euo pipefail\n\

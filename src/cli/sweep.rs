@@ -24,9 +24,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::{usage, Exit};
-use crate::config::compose::{at_path, compose};
-use crate::config::Plan;
-use crate::pipeline::{Column, Mode, Pipeline, Store, Table, Walk};
+use crate::plan::compose::{at_path, compose};
+use crate::plan::Plan;
+use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::stages::report::CLASSES;
 
 #[derive(Debug, Deserialize)]
@@ -75,10 +75,10 @@ fn apply(base: &toml::Value, v: &VariantFile) -> Result<String, String> {
 }
 
 fn load(path: &Path) -> anyhow::Result<(PathBuf, String, Vec<Variant>)> {
-    let text = crate::config::read_text(path, crate::config::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: {e}", path.display())))?;
+    let text = crate::plan::read_text(path, crate::plan::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let file: SweepFile = toml::from_str(&text).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
-    let base_text = crate::config::read_text(&base_path, crate::config::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
+    let base_text = crate::plan::read_text(&base_path, crate::plan::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
     // A base built on another is composed first, so `set` and `unset` see every key.
     let composed = compose(&base_text, &base_path).map_err(|e| anyhow::Error::new(Exit(2)).context(format!("the base configuration: {e}")))?;
     let base: toml::Value = toml::from_str(composed.as_deref().unwrap_or(&base_text)).map_err(|e| usage(format!("{}: {e}", base_path.display())))?;
@@ -202,7 +202,7 @@ pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Pa
         }
         let (mut cases, mut cached, mut stages) = (0, 0, Vec::new());
         for r in &reports {
-            if let crate::pipeline::State::Computed { cases_computed, cases_cached, .. } = r.state {
+            if let crate::engine::State::Computed { cases_computed, cases_cached, .. } = r.state {
                 stages.push(r.stage);
                 cases += cases_computed;
                 cached += cases_cached;
@@ -233,7 +233,7 @@ pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Pa
         .with("change", Column::F64(rows.iter().map(|r| r.4 - base.get(&r.3).copied().unwrap_or(f64::NAN)).collect()));
     // Written beside the run's results, each atomically; REPORT.md (the report stage's, in the
     // manifest) is left alone and links to SENSITIVITY.md.
-    let write = |path: std::path::PathBuf, bytes: &[u8]| crate::pipeline::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()));
+    let write = |path: std::path::PathBuf, bytes: &[u8]| crate::engine::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()));
     write(results.join("sensitivity.parquet"), &t.to_parquet()?)?;
     let png = figure(&variants, &runs).map_err(anyhow::Error::msg)?;
     write(figures.join("sensitivity.png"), &png)?;

@@ -3,7 +3,7 @@
 //! equations transcribed) and calibration (shown, never counted). Exit 1 only when a formula
 //! check fails or a reproduction check marked `required` differs.
 
-use crate::pipeline::Table;
+use crate::engine::Table;
 use crate::stages::report::{CALIBRATION, FORMULA, REPRODUCTION};
 
 /// Prints the checks; returns the exit code.

@@ -11,7 +11,7 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
-const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
 static INIT: Once = Once::new();
 
 fn init() {
@@ -113,8 +113,6 @@ pub enum PlotError {
     Draw(String),
     #[error("PNG encoding: {0}")]
     Encode(String),
-    #[error("PNG decoding: {0}")]
-    Decode(String),
 }
 
 fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &Chart) -> Result<(), PlotError> {
@@ -211,19 +209,14 @@ fn encode(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
     Ok(out)
 }
 
-/// Width, height and the fraction of non-white pixels of a PNG (for tests and checks).
-pub fn inspect(png_bytes: &[u8]) -> Result<(u32, u32, f64), PlotError> {
-    let dec = png::Decoder::new(std::io::Cursor::new(png_bytes));
-    let mut reader = dec.read_info().map_err(|e| PlotError::Decode(e.to_string()))?;
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).map_err(|e| PlotError::Decode(e.to_string()))?;
-    let px = &buf[..info.buffer_size()];
-    let ink = px.chunks(3).filter(|p| p.iter().any(|c| *c < 245)).count() as f64 / (px.len() / 3) as f64;
-    Ok((info.width, info.height, ink))
-}
+/// The tests' PNG reader, shared with the integration tests.
+#[cfg(test)]
+#[path = "../../tests/common/inspect.rs"]
+pub(crate) mod inspect;
 
 #[cfg(test)]
 mod tests {
+    use super::inspect::inspect;
     use super::*;
 
     #[test]

@@ -87,7 +87,7 @@ mod tests {
         let p = Panel { title: "metric".into(), base: 1.0, rows: vec![("a".into(), 0.5, 1.5), ("b".into(), 1.0, 1.2), ("c".into(), 0.9, 0.9)] };
         let a = png(&[p.clone(), p.clone()], 2, (500, 300)).unwrap();
         assert_eq!(a, png(&[p.clone(), p], 2, (500, 300)).unwrap());
-        let (w, h, ink) = super::super::inspect(&a).unwrap();
+        let (w, h, ink) = crate::plot::inspect::inspect(&a).unwrap();
         assert_eq!((w, h), (1000, 300));
         assert!(ink > 0.02 && ink < 0.6, "ink {ink}");
     }

@@ -9,8 +9,8 @@ use rayon::prelude::*;
 
 use super::distribution::{chi_square_of, groups, label};
 use crate::codes::proposed;
-use crate::config::Plan;
-use crate::pipeline::{Column, StageError, Table};
+use crate::plan::Plan;
+use crate::engine::{Column, StageError, Table};
 use crate::road::RoadClass;
 use crate::stats::bootstrap::{identity, intervals, resample};
 use crate::stats::{fit, Family};
@@ -90,7 +90,7 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
         }
     }
     let span = |id: u32| plan.bridge(id).map_or(0.0, |b| b.span_m);
-    for (name, ids) in groups(&plan.design, &crate::study::Spans::of(plan)) {
+    for (name, ids) in groups(&plan.design, &crate::stages::spans(plan)) {
         let l = ids.iter().map(|&b| span(b)).fold(f64::INFINITY, f64::min);
         for &class in &classes {
             let im = proposed(l, plan.confidence.rsi[&class]);

@@ -7,8 +7,8 @@ use serde::Serialize;
 
 use super::distribution::{groups, sample};
 use crate::codes::{aashto_standard, aashto_standard_capped, proposed, AASHTO_LRFD};
-use crate::config::{ConfidencePlan, Design, Plan};
-use crate::pipeline::{Column, Ctx, Output, Stage, StageError, Table};
+use crate::plan::{ConfidencePlan, Design, Plan};
+use crate::engine::{Column, Ctx, Output, Stage, StageError, Table};
 use crate::study::Spans;
 use crate::road::RoadClass;
 use crate::stats::{Dist, Family};
@@ -26,16 +26,18 @@ pub struct Params {
     pub spans: Spans,
 }
 
-impl Stage<Plan> for Confidence {
+/// The slice of the plan this stage reads (its key's `params`).
+pub fn params(plan: &Plan) -> Params {
+    let spans = crate::stages::spans(plan);
+    Params { confidence: plan.confidence.clone(), design: plan.design.clone(), groups: groups(&plan.design, &spans), spans }
+}
+
+impl Stage for Confidence {
     type Params = Params;
     const ID: &'static str = ID;
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["impact", "distribution"];
 
-    fn params(&self, plan: &Plan) -> Params {
-        let spans = Spans::of(plan);
-        Params { confidence: plan.confidence.clone(), design: plan.design.clone(), groups: groups(&plan.design, &spans), spans }
-    }
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let fits = ctx.table("distribution", "gumbel_fits")?;

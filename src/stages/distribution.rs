@@ -6,8 +6,8 @@
 use serde::Serialize;
 
 use crate::codes::table5_groups;
-use crate::config::{Design, Plan, StatisticsPlan};
-use crate::pipeline::{Column, Ctx, Output, Stage, StageError, Table};
+use crate::plan::{Design, Plan, StatisticsPlan};
+use crate::engine::{Column, Ctx, Output, Stage, StageError, Table};
 use crate::study::Spans;
 use crate::road::RoadClass;
 use crate::stats::{chi_square, fit, Family};
@@ -42,7 +42,7 @@ pub fn label(ids: &[u32]) -> String {
 }
 
 /// A family fitted to `x` and its chi-square test (Eq. 9), as the statistics plan says.
-pub fn chi_square_of(x: &[f64], family: Family, st: &crate::config::StatisticsPlan) -> Result<(crate::stats::ChiSquare, crate::stats::Dist), String> {
+pub fn chi_square_of(x: &[f64], family: Family, st: &crate::plan::StatisticsPlan) -> Result<(crate::stats::ChiSquare, crate::stats::Dist), String> {
     fit(family, st.fit, x).map_err(|e| e.to_string()).and_then(|d| chi_square(x, &d, st.intervals, st.interval_scheme, st.level, st.min_expected).map_err(|e| e.to_string()).map(|c| (c, d)))
 }
 
@@ -52,15 +52,17 @@ pub fn sample(t: &Table, bridges: &[u32], load_case: u8, class: RoadClass) -> Re
     Ok((0..t.height()).filter(|&i| bridges.contains(&(b[i] as u32)) && l[i] == load_case as i64 && c[i] == class.name()).map(|i| im[i]).collect())
 }
 
-impl Stage<Plan> for Distribution {
+/// The slice of the plan this stage reads (its key's `params`).
+pub fn params(plan: &Plan) -> Params {
+    Params { statistics: plan.statistics.clone(), design: plan.design.clone(), groups: groups(&plan.design, &crate::stages::spans(plan)) }
+}
+
+impl Stage for Distribution {
     type Params = Params;
     const ID: &'static str = ID;
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["impact"];
 
-    fn params(&self, plan: &Plan) -> Params {
-        Params { statistics: plan.statistics.clone(), design: plan.design.clone(), groups: groups(&plan.design, &Spans::of(plan)) }
-    }
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let st = &plan.statistics;

@@ -6,8 +6,8 @@ use serde::Serialize;
 
 use super::report::FIGURES;
 use crate::codes::{aashto_standard, AASHTO_LRFD};
-use crate::config::{Design, FiguresPlan, Plan, StatisticsPlan};
-use crate::pipeline::{Ctx, Output, Publish, Stage, StageError, Table};
+use crate::plan::{Design, FiguresPlan, Plan, StatisticsPlan};
+use crate::engine::{Ctx, Output, Publish, Stage, StageError, Table};
 use crate::study::Spans;
 use crate::plot::{self, Bars, Chart, Series, COLORS};
 use crate::road::RoadClass;
@@ -33,7 +33,7 @@ pub struct Params {
 
 impl Params {
     pub fn of(plan: &Plan) -> Params {
-        Params { figures: plan.figures.clone(), design: plan.design.clone(), statistics: plan.statistics.clone(), history_case: plan.coupled.history_case.clone(), spans: Spans::of(plan) }
+        Params { figures: plan.figures.clone(), design: plan.design.clone(), statistics: plan.statistics.clone(), history_case: plan.coupled.history_case.clone(), spans: crate::stages::spans(plan) }
     }
 }
 
@@ -224,15 +224,17 @@ fn png(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Vec<u8>, Stage
     plot::png(charts, cols, cell).map_err(|e| StageError::failed(format!("plotting: {e}")))
 }
 
-impl Stage<Plan> for Figures {
+/// The slice of the plan this stage reads (its key's `params`).
+pub fn params(plan: &Plan) -> Params {
+    Params::of(plan)
+}
+
+impl Stage for Figures {
     type Params = Params;
     const ID: &'static str = ID;
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "profiles", "coupled", "impact", "distribution", "confidence"];
 
-    fn params(&self, plan: &Plan) -> Params {
-        Params::of(plan)
-    }
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let stat = ctx.table("impact", "static")?;
@@ -261,7 +263,7 @@ impl Stage<Plan> for Figures {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::Column;
+    use crate::engine::Column;
 
     fn ims() -> Table {
         // Two bridges x two speeds x two classes x 6 replicates, load case 1.

@@ -7,8 +7,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::config::Plan;
-use crate::pipeline::{Artifact, Column, Ctx, Output, Stage, StageError, Table};
+use crate::plan::Plan;
+use crate::engine::{Artifact, Column, Ctx, Output, Stage, StageError, Table};
 
 pub const ID: &str = "impact";
 
@@ -21,15 +21,16 @@ pub fn paper_girder(bridge: u32, load_case: u8) -> Option<i64> {
     t.get(&bridge.to_string()).copied()
 }
 
-impl Stage<Plan> for Impact {
+/// The slice of the plan this stage reads (its key's `params`): nothing.
+pub fn params(_plan: &Plan) {}
+
+impl Stage for Impact {
     /// Nothing of the plan: the crossings' table says everything (the paper's girders come
     /// from data/paper.toml, which the code fingerprint covers).
     type Params = ();
     const ID: &'static str = ID;
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["coupled"];
-
-    fn params(&self, _plan: &Plan) {}
 
     fn run(&self, _params: &(), ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let t = ctx.table("coupled", "coupled")?;

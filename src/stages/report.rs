@@ -21,8 +21,8 @@ use super::bootstrap::{Bootstrapped, Data};
 use super::distribution::{groups, label};
 use super::paper::published;
 use crate::codes::proposed;
-use crate::config::Plan;
-use crate::pipeline::{Column, Ctx, Output, Publish, Stage, StageError, Table};
+use crate::plan::Plan;
+use crate::engine::{Column, Ctx, Output, Publish, Stage, StageError, Table};
 
 pub const ID: &str = "report";
 
@@ -215,16 +215,18 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, 
     Ok(out)
 }
 
-impl Stage<Plan> for Report {
+/// The slice of the plan this stage reads (its key's `params`).
+pub fn params(plan: &Plan) -> Plan {
+    plan.clone()
+}
+
+impl Stage for Report {
     /// The whole plan: the report restates the configuration beside the paper.
     type Params = Plan;
     const ID: &'static str = ID;
-    const FILE: &'static str = file!();
+    const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "impact", "distribution", "confidence"];
 
-    fn params(&self, plan: &Plan) -> Plan {
-        plan.clone()
-    }
 
     fn run(&self, plan: &Plan, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let f1 = ctx.table("modes", "f1")?;
@@ -312,7 +314,7 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
     }
     let _ = writeln!(w, "Large values come from single impact factors far in a fitted tail (e.g. negative IMs, where R_d < R_s, against the Extreme-I left tail): the paper's method (10 equal-width intervals, no merging of sparse ones) is followed as written.\n");
     let _ = writeln!(w, "## Section 6: Extreme-I for each bridge group (the paper: every one passes)\n\n| bridges | load case | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|---|");
-    for (name, _) in groups(&plan.design, &crate::study::Spans::of(plan)) {
+    for (name, _) in groups(&plan.design, &crate::stages::spans(plan)) {
         for &lc in &plan.design.load_cases {
             let cells: Vec<String> = CLASSES.iter().map(|c| {
                 cs.iter().find(|k| k.name == format!("chi-square, extreme-i, bridges {name}, load case {lc}, {c}")).map_or("-".into(), |k| format!("{} ({})", with_interval(k.ours, k.lo, k.hi), if k.ours < k.paper { "passes" } else { "fails" }))

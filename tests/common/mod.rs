@@ -1,6 +1,8 @@
 //! The harness the integration tests share: the real `repro` binary in a temporary directory.
 #![allow(dead_code)] // each test binary uses its own part of it
 
+pub mod inspect;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -1,0 +1,33 @@
+//! The study layer: between the physics rooms and the stages and commands. What two commands
+//! both need lives here, never copied: the design cell, a cell's road profile, and the one
+//! function that turns a cell into a ready crossing.
+
+pub mod crossing;
+pub mod profile;
+
+pub use config::Cell;
+pub use crossing::{modal_bridge, read_bridge, BridgeData, CrossingError, Settings};
+pub use profile::{class_spec, profile_of, spec_of, RoadSpec, WindowSpec};
+
+use config::{Bridge, Design};
+
+/// Every cell of a design, in table order.
+pub fn cells(d: &Design) -> Vec<Cell> {
+    d.cells()
+}
+
+/// The span of every bridge of a plan, for the stages that read spans only.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Spans(pub std::collections::BTreeMap<u32, f64>);
+
+impl Spans {
+    /// The spans of the design's bridges.
+    pub fn of(design: &Design, bridges: &[Bridge]) -> Spans {
+        Spans(design.bridges().iter().filter_map(|id| bridges.iter().find(|b| b.id == *id).map(|b| (*id, b.span_m))).collect())
+    }
+
+    /// The span of bridge `id` (0 for an unknown id, which the configuration never lets through).
+    pub fn get(&self, id: u32) -> f64 {
+        self.0.get(&id).copied().unwrap_or(0.0)
+    }
+}
