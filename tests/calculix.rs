@@ -29,7 +29,11 @@ fn work_dir(name: &str) -> PathBuf {
 fn run_ccx(dir: &Path, job: &str) -> Vec<f64> {
     let out = Command::new("ccx").arg(job).current_dir(dir).env("OMP_NUM_THREADS", "2").output().unwrap();
     let f = dat_frequencies(&std::fs::read_to_string(dir.join(format!("{job}.dat"))).unwrap_or_default());
-    assert!(!f.is_empty(), "ccx wrote no eigenvalues for {job}: {}", String::from_utf8_lossy(&out.stdout).lines().filter(|l| l.contains("ERROR")).collect::<Vec<_>>().join("; "));
+    assert!(
+        !f.is_empty(),
+        "ccx wrote no eigenvalues for {job}: {}",
+        String::from_utf8_lossy(&out.stdout).lines().filter(|l| l.contains("ERROR")).collect::<Vec<_>>().join("; ")
+    );
     f
 }
 
@@ -60,7 +64,14 @@ fn calculix_matches_the_first_ten_modes_of_bridges_2_and_5() {
         // Matched by order: mode i here against mode i there (both sorted by frequency).
         for (i, m) in ours.modes.iter().take(MODES).enumerate() {
             let d = theirs[i] / m.freq_hz - 1.0;
-            println!("bridge {id} mode {:>2} {:<17} ours {:>8.3} Hz  CalculiX {:>8.3} Hz  {:+.2} %", i + 1, m.kind.name(), m.freq_hz, theirs[i], 100.0 * d);
+            println!(
+                "bridge {id} mode {:>2} {:<17} ours {:>8.3} Hz  CalculiX {:>8.3} Hz  {:+.2} %",
+                i + 1,
+                m.kind.name(),
+                m.freq_hz,
+                theirs[i],
+                100.0 * d
+            );
             worst = worst.max(d.abs());
         }
     }

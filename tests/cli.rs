@@ -130,9 +130,6 @@ intermediate_diaphragms = 0
 calibrate_f1_hz = 15.51
 "#;
 
-
-
-
 fn results(d: &Dir) -> Vec<(String, Vec<u8>)> {
     ["profiles_sample.parquet", "profiles_stats.parquet"].iter().map(|f| (f.to_string(), d.read(&format!("results/{f}")))).collect()
 }
@@ -224,7 +221,12 @@ fn jobs_1_and_jobs_2_give_byte_identical_results() {
     let (a, b) = (Dir::new(SMALL), Dir::new(SMALL));
     assert_eq!(a.run(&["--jobs", "1", "run", "all"]).code(), 0);
     assert_eq!(b.run(&["run", "all", "--jobs", "2"]).code(), 0);
-    let files: Vec<String> = std::fs::read_dir(a.path().join("results")).unwrap().flatten().map(|e| e.file_name().to_string_lossy().to_string()).filter(|f| f.ends_with(".parquet") || f.ends_with(".md")).collect();
+    let files: Vec<String> = std::fs::read_dir(a.path().join("results"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|f| f.ends_with(".parquet") || f.ends_with(".md"))
+        .collect();
     assert!(files.len() >= 14, "{files:?}");
     for f in files {
         assert_eq!(a.read(&format!("results/{f}")), b.read(&format!("results/{f}")), "{f} differs between --jobs 1 and 2");
@@ -357,7 +359,6 @@ fn bad_configs_are_refused_with_the_key_named_and_nothing_written() {
     assert_eq!(d.run(&["--jobs", "0", "run"]).code(), 2);
 }
 
-
 #[test]
 fn export_mesh_writes_a_calculix_deck_and_refuses_unknown_bridges() {
     let d = Dir::new(SMALL);
@@ -392,7 +393,11 @@ fn bad_vehicle_and_coupled_keys_are_named() {
         ("dt_s = 0.002", "dt_s = 0.0", "`coupled.dt_s` = 0"),
         ("lane_centres_m = [1.83, -1.83]", "lane_centres_m = []", "`coupled.lane_centres_m` = []"),
         ("lead_m = 15.0", "lead_m = 5.0", "`road.lead_m` = 5: must be at least the vehicle's length"),
-        ("speeds_kmh = [30, 60]", "speeds_kmh = [30, 150]", "`coupled.dt_s` = 0.002: must be at most 1.6000e-3 s: 5 steps a period of the road band v n2 = 125.0 Hz"),
+        (
+            "speeds_kmh = [30, 60]",
+            "speeds_kmh = [30, 150]",
+            "`coupled.dt_s` = 0.002: must be at most 1.6000e-3 s: 5 steps a period of the road band v n2 = 125.0 Hz",
+        ),
     ];
     for (from, to, want) in table {
         assert!(SMALL.contains(from), "test table: {from:?} not in the config");
@@ -406,7 +411,11 @@ fn bad_vehicle_and_coupled_keys_are_named() {
     let d = Dir::new(&SMALL.replace("dt_s = 0.002", "dt_s = 0.01"));
     let o = d.run(&["run", "coupled"]);
     assert_eq!(o.code(), 2, "{}", o.all());
-    assert!(o.stderr().contains("`coupled.dt_s` = 0.01") && o.stderr().contains("must be at most 3.5009e-3 s: 8 steps a period of the vehicle"), "{}", o.all());
+    assert!(
+        o.stderr().contains("`coupled.dt_s` = 0.01") && o.stderr().contains("must be at most 3.5009e-3 s: 8 steps a period of the vehicle"),
+        "{}",
+        o.all()
+    );
     // Fine for the road but too coarse for the bridge's modes: the stage stops before any
     // crossing, naming the key, and nothing is cached.
     let d = Dir::new(&SMALL.replace("dt_s = 0.002", "dt_s = 0.0035"));
@@ -429,13 +438,23 @@ fn simulate_runs_one_crossing_and_reports_json() {
     assert!(j["im"].as_f64().unwrap() > 0.0 && j["girder"] == 1);
     assert!(d.path().join("sim/history.parquet").exists() && d.path().join("sim/deflection.png").exists());
     // A pipeline bridge reproduces the pipeline's own crossing.
-    d.write("b1.toml", "[bridge]\nkind = \"pipeline\"\nid = 1\n[vehicle]\nkind = \"hs20\"\n[run]\nspeed_kmh = 30\nroad_class = \"good\"\nreplicate = 2\n");
+    d.write(
+        "b1.toml",
+        "[bridge]\nkind = \"pipeline\"\nid = 1\n[vehicle]\nkind = \"hs20\"\n[run]\nspeed_kmh = 30\nroad_class = \"good\"\nreplicate = 2\n",
+    );
     let o = d.run(&["simulate", "b1.toml", "--out", "sim1"]);
     assert_eq!(o.code(), 0, "{}", o.all());
     let j: serde_json::Value = serde_json::from_str(o.stdout().trim()).unwrap();
     d.run(&["run", "coupled"]);
     let t = repro::engine::Table::from_parquet(&d.read("results/coupled.parquet")).unwrap();
-    let row = (0..t.height()).find(|&i| t.f64s("speed_kmh").unwrap()[i] == 30.0 && t.strs("road_class").unwrap()[i] == "good" && t.i64s("replicate").unwrap()[i] == 2 && t.i64s("girder").unwrap()[i] == j["girder"].as_i64().unwrap()).unwrap();
+    let row = (0..t.height())
+        .find(|&i| {
+            t.f64s("speed_kmh").unwrap()[i] == 30.0
+                && t.strs("road_class").unwrap()[i] == "good"
+                && t.i64s("replicate").unwrap()[i] == 2
+                && t.i64s("girder").unwrap()[i] == j["girder"].as_i64().unwrap()
+        })
+        .unwrap();
     assert_eq!(t.f64s("rd_m").unwrap()[row], j["rd_m"].as_f64().unwrap());
     // Bad input: exit 2 naming the key.
     d.write("bad.toml", &case.replace("speed_m_s = 25.0", "speed_m_s = -25.0"));
@@ -460,13 +479,23 @@ fn verify_compares_with_the_paper_and_exact_checks_hold() {
     let (r, f, c) = (out.find("reproduction checks (").unwrap(), out.find("formula checks (").unwrap(), out.find("calibration (").unwrap());
     assert!(r < f && f < c, "{out}");
     assert!(out[f..c].contains("Eq. 11") && !out[r..f].contains("Eq. 11") && out[c..].contains("f1 of bridge 1 after calibration"), "{out}");
-    assert!(out[r..f].contains("chi-square, extreme-i, load case 1, good") && out[r..f].contains("chi-square, extreme-i, bridges 1, load case 1, good"), "{out}");
+    assert!(
+        out[r..f].contains("chi-square, extreme-i, load case 1, good") && out[r..f].contains("chi-square, extreme-i, bridges 1, load case 1, good"),
+        "{out}"
+    );
     let t = d.read("results/verification.parquet");
     assert!(!t.is_empty());
     let boot = d.read("results/bootstrap.parquet");
     assert!(!boot.is_empty());
     let report = String::from_utf8(d.read("results/REPORT.md")).unwrap();
-    assert!(report.contains("## Table 5") && report.contains("## Reproduction checks") && report.contains("## Formula checks") && report.contains("## Calibration") && report.contains("## What was fitted"), "{report}");
+    assert!(
+        report.contains("## Table 5")
+            && report.contains("## Reproduction checks")
+            && report.contains("## Formula checks")
+            && report.contains("## Calibration")
+            && report.contains("## What was fitted"),
+        "{report}"
+    );
     // A changed RSI breaks the formula check against Table 5: exit 1.
     d.write("pipeline.toml", &String::from_utf8(d.read("pipeline.toml")).unwrap().replace("very_poor = 6.0", "very_poor = 5.0"));
     let o = d.run(&["verify"]);
@@ -477,7 +506,9 @@ fn verify_compares_with_the_paper_and_exact_checks_hold() {
 #[test]
 fn sweep_runs_a_base_and_variants_on_one_cache_and_reports_a_bad_key() {
     let d = Dir::new(SMALL);
-    d.write("sweep.toml", r#"
+    d.write(
+        "sweep.toml",
+        r#"
 base = "pipeline.toml"
 [[variant]]
 name = "damping 0.05"
@@ -489,7 +520,8 @@ set = { "statistics.min_expected" = 5.0 }
 [[variant]]
 name = "not a key"
 set = { "coupled.no_such_key" = "x" }
-"#);
+"#,
+    );
     let o = d.run(&["sweep", "sweep.toml", "--check"]);
     assert_eq!(o.code(), 1, "{}", o.all());
     assert!(o.stdout().contains("ok       damping 0.05") && o.stdout().contains("INVALID  not a key"), "{}", o.all());
@@ -567,7 +599,10 @@ fn a_beam_case_runs_without_a_config() {
     let j: serde_json::Value = serde_json::from_str(o.stdout().trim()).unwrap();
     let pl3 = 1e5 * 20f64.powi(3) / (48.0 * 1.05e10);
     assert!((j["rs_m"].as_f64().unwrap() / pl3 - 1.0).abs() < 1e-6, "{j}");
-    let sprung = case.replace("kind = \"moving_force\"\nforce_n = 100000.0", "kind = \"sprung_mass\"\nmass_kg = 20000.0\nstiffness_n_per_m = 2.0e6\ndamping_ns_per_m = 1.0e4");
+    let sprung = case.replace(
+        "kind = \"moving_force\"\nforce_n = 100000.0",
+        "kind = \"sprung_mass\"\nmass_kg = 20000.0\nstiffness_n_per_m = 2.0e6\ndamping_ns_per_m = 1.0e4",
+    );
     d.write("sprung.toml", &sprung);
     let o = d.run(&["simulate", "sprung.toml", "--out", "s"]);
     assert_eq!(o.code(), 0, "{}", o.all());
@@ -630,7 +665,11 @@ fn malformed_case_files_name_their_key() {
         d.write(&name, text);
         let o = d.run(&["simulate", &name, "--out", &format!("out{i}")]);
         assert_eq!(o.code(), 2, "case {i} ({key}): {}", o.all());
-        assert!(o.stderr().contains(&format!("`{key}`")) || (*key == "run.dt_s" && o.stderr().contains("run.dt_s")), "case {i}: the message must name `{key}`: {}", o.all());
+        assert!(
+            o.stderr().contains(&format!("`{key}`")) || (*key == "run.dt_s" && o.stderr().contains("run.dt_s")),
+            "case {i}: the message must name `{key}`: {}",
+            o.all()
+        );
         assert!(!o.stderr().contains("panicked"), "case {i}: {}", o.all());
         assert!(!d.path().join(format!("out{i}")).exists(), "case {i}: nothing is written");
     }

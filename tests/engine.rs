@@ -3,7 +3,9 @@
 
 use std::sync::{Arc, Mutex};
 
-use repro::engine::{wire, CaseSpec, Code, Column, Ctx, Dirty, Fingerprints, Mode, Output, Pipeline, Report, Stage, StageError, State, Store, Table, Walk};
+use repro::engine::{
+    wire, CaseSpec, Code, Column, Ctx, Dirty, Fingerprints, Mode, Output, Pipeline, Report, Stage, StageError, State, Store, Table, Walk,
+};
 use serde::Serialize;
 use serde_json::json;
 
@@ -302,7 +304,9 @@ fn a_bad_dag_is_refused() {
         const ID: &'static str = "orphan";
         const PACKAGE: &'static str = "pkg-orphan";
         const DEPS: &'static [&'static str] = &["nowhere"];
-        fn run(&self, _: &(), _: &Ctx) -> Result<Vec<Output>, StageError> { Ok(vec![]) }
+        fn run(&self, _: &(), _: &Ctx) -> Result<Vec<Output>, StageError> {
+            Ok(vec![])
+        }
     }
     assert!(Pipeline::new(vec![wire(Orphan, |_: &P| (), &prints())]).is_err());
     assert!(pipeline().closure(&["zzz".into()]).unwrap_err().contains("unknown stage `zzz`"));

@@ -15,9 +15,6 @@ use std::time::{Duration, Instant};
 
 const BASE: &str = include_str!("data/faults.toml");
 
-
-
-
 /// A small seeded generator (xorshift64*), so every trial is reproducible.
 struct Rng(u64);
 impl Rng {
@@ -31,7 +28,6 @@ impl Rng {
         self.next() % n
     }
 }
-
 
 /// Every published file but the manifest (which holds wall times), by name.
 fn published(root: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -215,7 +211,8 @@ fn fifty_corrupted_cache_files_are_detected_or_recomputed() {
 fn two_concurrent_runs_share_a_cache_and_results() {
     let (want, _) = reference(BASE);
     let d = Dir::new(BASE);
-    let kids: Vec<_> = (0..2).map(|_| d.cmd(&["run", "all"]).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap()).collect();
+    let kids: Vec<_> =
+        (0..2).map(|_| d.cmd(&["run", "all"]).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap()).collect();
     for k in kids {
         let o = k.wait_with_output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -234,7 +231,10 @@ impl Tmpfs {
             Ok(o) if o.status.success() => Some(Tmpfs(dir.to_path_buf())),
             Ok(o) => {
                 assert!(std::env::var_os("REPRO_REQUIRE_TMPFS").is_none(), "REPRO_REQUIRE_TMPFS is set (.ci/run) and no tmpfs can be mounted");
-                eprintln!("SKIPPED: cannot mount a tmpfs here (needs root; REPRO_REQUIRE_TMPFS=1 makes this a failure): {}", String::from_utf8_lossy(&o.stderr).trim());
+                eprintln!(
+                    "SKIPPED: cannot mount a tmpfs here (needs root; REPRO_REQUIRE_TMPFS=1 makes this a failure): {}",
+                    String::from_utf8_lossy(&o.stderr).trim()
+                );
                 None
             }
             Err(e) => {
@@ -374,7 +374,11 @@ fn malformed_configurations_are_refused_naming_the_key() {
     let d = Dir::new(&BASE.replacen("name = \"HS20-44\"", &format!("name = \"{}\"", "x".repeat(5_000_000)), 1));
     let o = d.run(&["run", "all"]);
     assert_eq!(o.code(), 2, "{:.500}", o.all());
-    assert!(o.stderr().contains("`vehicle.name` = \"xxx") && o.stderr().contains("(this one has 5000000)") && o.stderr().len() < 500, "{:.500}", o.all());
+    assert!(
+        o.stderr().contains("`vehicle.name` = \"xxx") && o.stderr().contains("(this one has 5000000)") && o.stderr().len() < 500,
+        "{:.500}",
+        o.all()
+    );
     let d = Dir::new(&BASE.replacen("name = \"HS20-44\"", &format!("name = \"{}\"", "x".repeat(20_000_000)), 1));
     let o = d.run(&["run", "all"]);
     assert_eq!(o.code(), 2, "{:.500}", o.all());

@@ -37,10 +37,14 @@ type Table = BTreeMap<String, BTreeMap<String, String>>;
 /// The stages whose package's entries differ between two tables.
 fn stale(a: &Table, b: &Table) -> BTreeSet<&'static str> {
     let pipeline = repro::stages::pipeline();
-    pipeline.ids().into_iter().filter(|id| {
-        let pkg = pipeline.stage(id).unwrap().package();
-        a.get(pkg).unwrap_or_else(|| panic!("no package {pkg}")) != b.get(pkg).unwrap()
-    }).collect()
+    pipeline
+        .ids()
+        .into_iter()
+        .filter(|id| {
+            let pkg = pipeline.stage(id).unwrap().package();
+            a.get(pkg).unwrap_or_else(|| panic!("no package {pkg}")) != b.get(pkg).unwrap()
+        })
+        .collect()
 }
 
 const ALL: [&str; 8] = ["modes", "profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"];
@@ -54,8 +58,14 @@ fn the_built_table_is_this_checkouts() {
     assert_eq!(built.len(), want.len());
     for (pkg, entries) in built {
         let w = &want[*pkg];
-        let files = |m: &mut dyn Iterator<Item = (&str, &str)>| m.filter(|(k, _)| !matches!(*k, "compiler" | "build")).map(|(k, v)| (k.to_string(), v.to_string())).collect::<BTreeMap<_, _>>();
-        assert_eq!(files(&mut entries.iter().copied()), files(&mut w.iter().map(|(k, v)| (k.as_str(), v.as_str()))), "{pkg}: rebuild (the table is from another checkout)");
+        let files = |m: &mut dyn Iterator<Item = (&str, &str)>| {
+            m.filter(|(k, _)| !matches!(*k, "compiler" | "build")).map(|(k, v)| (k.to_string(), v.to_string())).collect::<BTreeMap<_, _>>()
+        };
+        assert_eq!(
+            files(&mut entries.iter().copied()),
+            files(&mut w.iter().map(|(k, v)| (k.as_str(), v.as_str()))),
+            "{pkg}: rebuild (the table is from another checkout)"
+        );
         assert!(entries.iter().any(|(k, v)| *k == "compiler" && v.starts_with("rustc ")), "{pkg}");
     }
 }
@@ -82,7 +92,10 @@ fn an_edit_reruns_exactly_the_stages_that_link_the_crate() {
     // The vehicle: not modes.
     assert!(!stale(&base, &edited("crates/vehicle/src/truck.rs")).contains("modes"));
     // The coupled stage's own file: coupled and the application (which links it).
-    assert_eq!(stale(&base, &edited("crates/stage-coupled/src/lib.rs")), set(&["coupled", "impact", "distribution", "confidence", "figures", "report"]));
+    assert_eq!(
+        stale(&base, &edited("crates/stage-coupled/src/lib.rs")),
+        set(&["coupled", "impact", "distribution", "confidence", "figures", "report"])
+    );
     // The entry names the file.
     assert!(road["repro-stage-coupled"].contains_key("file crates/road/src/psd.rs"));
 }
@@ -92,13 +105,22 @@ fn an_edit_reruns_exactly_the_stages_that_link_the_crate() {
 fn a_locked_version_of_statrs_reruns_only_the_statistics() {
     let mut f = facts();
     let base = derive(&f, &disk).unwrap();
-    let (name, version) = ("name = \"statrs\"\nversion = \"", base["repro"].keys().find_map(|k| k.strip_prefix("crate statrs ")).unwrap().to_string());
+    let (name, version) =
+        ("name = \"statrs\"\nversion = \"", base["repro"].keys().find_map(|k| k.strip_prefix("crate statrs ")).unwrap().to_string());
     let at = f.lock.find(&format!("{name}{version}\"")).expect("statrs is locked");
     let entry_end = f.lock[at..].find("\n\n").map_or(f.lock.len(), |e| at + e);
     let entry = f.lock[at..entry_end].to_string();
     let other: String = entry
         .lines()
-        .map(|l| if l.starts_with("version = ") { "version = \"0.19.0\"".to_string() } else if l.starts_with("checksum = ") { format!("checksum = \"{}\"", "0".repeat(64)) } else { l.to_string() })
+        .map(|l| {
+            if l.starts_with("version = ") {
+                "version = \"0.19.0\"".to_string()
+            } else if l.starts_with("checksum = ") {
+                format!("checksum = \"{}\"", "0".repeat(64))
+            } else {
+                l.to_string()
+            }
+        })
         .collect::<Vec<_>>()
         .join("\n");
     f.lock = f.lock.replacen(&entry, &other, 1);

@@ -26,7 +26,15 @@ fn workspace() -> BTreeMap<String, BTreeSet<String>> {
         .unwrap()
         .iter()
         .map(|p| {
-            let deps = p["dependencies"].as_array().unwrap().iter().filter(|d| d["kind"].as_str() != Some("dev")).filter_map(|d| d["name"].as_str()).filter(|n| names.contains(*n)).map(str::to_string).collect();
+            let deps = p["dependencies"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|d| d["kind"].as_str() != Some("dev"))
+                .filter_map(|d| d["name"].as_str())
+                .filter(|n| names.contains(*n))
+                .map(str::to_string)
+                .collect();
             (p["name"].as_str().unwrap().to_string(), deps)
         })
         .collect()
@@ -46,10 +54,24 @@ fn each_layer_depends_only_on_the_layers_below() {
             "repro-engine" => vec!["repro-rng"],
             "repro-fingerprint" => vec![],
             "repro-config" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng"],
-            "repro-study" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-engine"],
+            "repro-study" => {
+                vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-engine"]
+            }
             "repro-stage-modes" => vec!["repro-bridge", "repro-rng", "repro-engine"],
-            "repro-stage-profiles" | "repro-stage-coupled" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-engine", "repro-study"],
-            "repro-plan" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-stats"],
+            "repro-stage-profiles" | "repro-stage-coupled" => vec![
+                "repro-bridge",
+                "repro-road",
+                "repro-vehicle",
+                "repro-coupled",
+                "repro-codes",
+                "repro-rng",
+                "repro-config",
+                "repro-engine",
+                "repro-study",
+            ],
+            "repro-plan" => {
+                vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-stats"]
+            }
             "repro" => return None,
             _ => return Some(Vec::new()),
         })

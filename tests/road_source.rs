@@ -126,7 +126,11 @@ fn matched_profiles_recover_the_fitted_psd() {
     let ((lg_mean, lg_sd), (w_mean, w_sd)) = (stats(&lg), stats(&w));
     let (lg_err, w_err) = (lg_mean - m.fit.gd_n0_m3.log2(), w_mean - m.fit.w);
     let se = |sd: f64| sd / (k as f64).sqrt();
-    eprintln!("matched: log2 Gd error {lg_err:+.4} (spread {lg_sd:.4}, se {:.4}); w error {w_err:+.4} (spread {w_sd:.4}, se {:.4})", se(lg_sd), se(w_sd));
+    eprintln!(
+        "matched: log2 Gd error {lg_err:+.4} (spread {lg_sd:.4}, se {:.4}); w error {w_err:+.4} (spread {w_sd:.4}, se {:.4})",
+        se(lg_sd),
+        se(w_sd)
+    );
     assert!(lg_err.abs() < 0.5 * lg_sd && lg_err.abs() < 4.0 * se(lg_sd), "log2 Gd: {lg_err} vs spread {lg_sd}");
     assert!(w_err.abs() < 0.5 * w_sd && w_err.abs() < 4.0 * se(w_sd), "w: {w_err} vs spread {w_sd}");
 }
@@ -178,7 +182,8 @@ fn the_key_is_the_files_content_not_its_path() {
     let s = status(&d);
     assert!(s.lines().filter(|l| !l.trim().is_empty()).all(|l| l.contains("fresh")), "{s}");
     // One value changed: the sample at x = 5 m, on the deck.
-    let changed: String = text.lines().map(|l| if l.starts_with("5.00,") { "5.00,99.000".to_string() } else { l.to_string() }).collect::<Vec<_>>().join("\n") + "\n";
+    let changed: String =
+        text.lines().map(|l| if l.starts_with("5.00,") { "5.00,99.000".to_string() } else { l.to_string() }).collect::<Vec<_>>().join("\n") + "\n";
     assert_ne!(changed, text);
     d.write("elsewhere/renamed.csv", &changed);
     let s = status(&d);

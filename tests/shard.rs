@@ -24,7 +24,6 @@ fn reduced() -> String {
     text.replace("base = \"../pipeline.toml\"", &format!("base = {:?}", root.join("pipeline.toml").display().to_string()))
 }
 
-
 /// From the `coupled` line of a shard run: (computed, cached, in this shard, in all).
 fn shard_counts(o: &Out) -> (usize, usize, usize, usize) {
     let line = o.stdout().lines().find(|l| l.starts_with("coupled ")).unwrap_or_else(|| panic!("no coupled line: {}", o.all())).to_string();
@@ -36,9 +35,12 @@ fn shard_counts(o: &Out) -> (usize, usize, usize, usize) {
     (num(" cases computed"), num(" cached"), num(" in this shard"), num(" in all"))
 }
 
-
 fn case_files(d: &Dir) -> BTreeSet<String> {
-    files(&d.path().join("cache/cases/coupled")).iter().map(|p| p.file_name().unwrap().to_string_lossy().to_string()).filter(|n| !n.starts_with(".tmp")).collect()
+    files(&d.path().join("cache/cases/coupled"))
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().to_string())
+        .filter(|n| !n.starts_with(".tmp"))
+        .collect()
 }
 
 /// Every published Parquet, PNG and REPORT.md, by path relative to the directory.
@@ -119,7 +121,9 @@ fn shard_membership_does_not_depend_on_the_thread_count() {
 #[test]
 fn bad_shards_are_refused_with_exit_2_and_nothing_written() {
     let d = Dir::new(&reduced());
-    for (arg, says) in [("0/4", "K = 0 is not in 1..=4"), ("5/4", "K = 5 is not in 1..=4"), ("1/0", "at least 1"), ("3", "not K/N"), ("a/b", "not K/N")] {
+    for (arg, says) in
+        [("0/4", "K = 0 is not in 1..=4"), ("5/4", "K = 5 is not in 1..=4"), ("1/0", "at least 1"), ("3", "not K/N"), ("a/b", "not K/N")]
+    {
         let o = d.run(&["run", "all", "--shard", arg]);
         assert_eq!(o.code(), 2, "{arg}: {}", o.all());
         assert!(o.all().contains(says) && o.all().contains("--shard"), "{arg}: {}", o.all());
@@ -139,7 +143,13 @@ fn slurm_writes_an_array_and_an_assembly_job_with_absolute_paths() {
     let assemble = std::fs::read_to_string(d.path().join("jobs/assemble.sh")).unwrap();
     let prepare = std::fs::read_to_string(d.path().join("jobs/prepare.sh")).unwrap();
     assert!(prepare.trim_end().ends_with(" run modes profiles"), "{prepare}");
-    for want in ["#SBATCH --array=1-4", "#SBATCH --cpus-per-task=8", "#SBATCH --time=00:20:00", "#SBATCH --partition=short", "--jobs \"${SLURM_CPUS_PER_TASK:-1}\" run all --shard \"${SLURM_ARRAY_TASK_ID}/4\""] {
+    for want in [
+        "#SBATCH --array=1-4",
+        "#SBATCH --cpus-per-task=8",
+        "#SBATCH --time=00:20:00",
+        "#SBATCH --partition=short",
+        "--jobs \"${SLURM_CPUS_PER_TASK:-1}\" run all --shard \"${SLURM_ARRAY_TASK_ID}/4\"",
+    ] {
         assert!(shards.contains(want), "{want}:\n{shards}");
     }
     for p in ["pipeline.toml", "cache", "results", "figures"] {
@@ -147,7 +157,14 @@ fn slurm_writes_an_array_and_an_assembly_job_with_absolute_paths() {
         assert!(shards.contains(&abs) && assemble.contains(&abs), "{abs}:\n{shards}\n{assemble}");
     }
     assert!(assemble.contains(" run all\n") && assemble.trim_end().ends_with(" verify"), "{assemble}");
-    assert!(o.stdout().contains("--dependency=afterok:") && o.stdout().contains(&shards) && o.stdout().contains(&assemble) && o.stdout().contains(&prepare), "{}", o.all());
+    assert!(
+        o.stdout().contains("--dependency=afterok:")
+            && o.stdout().contains(&shards)
+            && o.stdout().contains(&assemble)
+            && o.stdout().contains(&prepare),
+        "{}",
+        o.all()
+    );
     for (args, says) in [
         (vec!["--shards", "0"], "--shards 0"),
         (vec!["--time", "90"], "--time `90`"),
@@ -177,7 +194,11 @@ fn slurm_submit_chains_the_assembly_job_after_the_array() {
     let run = |args: &[&str]| Out(Command::new(env!("CARGO_BIN_EXE_repro")).args(args).current_dir(d.path()).env("PATH", &path).output().unwrap());
     let o = run(&["slurm", "--shards", "3", "--submit"]);
     assert_eq!(o.code(), 0, "{}", o.all());
-    assert!(o.stdout().contains("prepare_job=101 ") && o.stdout().contains("shards_job=102 ") && o.stdout().contains("assembly_job=103 "), "{}", o.all());
+    assert!(
+        o.stdout().contains("prepare_job=101 ") && o.stdout().contains("shards_job=102 ") && o.stdout().contains("assembly_job=103 "),
+        "{}",
+        o.all()
+    );
     let o = run(&["slurm", "--shards", "3", "--tasks", "2", "--submit"]);
     assert_eq!(o.code(), 0, "{}", o.all());
     let calls = std::fs::read_to_string(&log).unwrap();

@@ -8,8 +8,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use rayon::prelude::*;
-use repro::plan::Plan;
 use repro::coupled::{ContactLaw, ModalBridge};
+use repro::plan::Plan;
 use repro::road::RoadClass;
 use repro::stage_coupled::run_case;
 use repro::stage_modes as modes;
@@ -128,7 +128,8 @@ fn a_longer_approach_than_the_default_changes_the_mean_im_by_less_than_2_percent
 #[ignore]
 fn approach_length_study() {
     let mut p = plan(&[1, 2, 5], &[1, 2], &[30.0, 75.0, 120.0], &RoadClass::ROUGH, 20);
-    let lengths: Vec<f64> = std::env::var("APPROACH").map(|s| s.split(',').map(|v| v.parse().unwrap()).collect()).unwrap_or(vec![30.0, 60.0, 100.0, 200.0]);
+    let lengths: Vec<f64> =
+        std::env::var("APPROACH").map(|s| s.split(',').map(|v| v.parse().unwrap()).collect()).unwrap_or(vec![30.0, 60.0, 100.0, 200.0]);
     let worst = approach_study(&mut p, &lengths, true);
     for (class, abs, rel) in worst {
         println!("{}: last change {abs:.4} ({:.2} %)", class.name(), 100.0 * rel);
@@ -150,7 +151,11 @@ fn dt_study(p: &mut Plan, print: bool) -> f64 {
         let (m, se) = mean_se(&d);
         let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
         let im = mean_se(&fine.iter().map(|r| r.0).collect::<Vec<_>>()).0;
-        println!("dt = {dt} s against {} s, {} crossings (mean IM {im:.3}): max |dIM| = {worst:.5}, rms {rms:.5}, mean {m:+.5} ± {se:.5}", dt / 4.0, cells.len());
+        println!(
+            "dt = {dt} s against {} s, {} crossings (mean IM {im:.3}): max |dIM| = {worst:.5}, rms {rms:.5}, mean {m:+.5} ± {se:.5}",
+            dt / 4.0,
+            cells.len()
+        );
         for b in &p.design.main_bridges {
             let w = cells.iter().zip(&d).filter(|(c, _)| c.bridge == *b).fold(0.0f64, |a, (_, x)| a.max(x.abs()));
             println!("  bridge {b}: max |dIM| = {w:.5}");
@@ -184,7 +189,9 @@ fn linear_against_unilateral_study() {
     let l = run(&p, &mbs, &cells);
     println!("approach {} m | class | mean IM linear | mean IM unilateral | airborne fraction (unilateral) | crossings with a lift-off | separations per crossing |", p.road.approach_m);
     for &class in &p.design.road_classes {
-        let f = |v: &[(f64, f64, u64)], k: usize| -> Vec<f64> { by_class(&cells, &v.iter().map(|r| [r.0, r.1, r.2 as f64][k]).collect::<Vec<_>>(), class) };
+        let f = |v: &[(f64, f64, u64)], k: usize| -> Vec<f64> {
+            by_class(&cells, &v.iter().map(|r| [r.0, r.1, r.2 as f64][k]).collect::<Vec<_>>(), class)
+        };
         let (ml, sl) = mean_se(&f(&l, 0));
         let (mu, su) = mean_se(&f(&u, 0));
         let air = mean_se(&f(&u, 1)).0;

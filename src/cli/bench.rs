@@ -5,13 +5,17 @@ use std::time::Instant;
 
 use crate::plan::Plan;
 use crate::stages::{modes_params, profiles_params};
-use crate::{stage_coupled as coupled, stage_modes as modes};
 use crate::study;
+use crate::{stage_coupled as coupled, stage_modes as modes};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 fn timed<T>(f: impl FnOnce() -> T) -> (f64, T) {
@@ -97,7 +101,11 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     let mut times = Vec::new();
     for _ in 0..repeat {
         let (t, r) = timed(|| {
-            sample.par_iter().zip(&profiles).map(|(c, p)| coupled::run_case(&settings, &bridges[&(c.bridge, c.load_case)], &truck, c, p)).collect::<Result<Vec<_>, _>>()
+            sample
+                .par_iter()
+                .zip(&profiles)
+                .map(|(c, p)| coupled::run_case(&settings, &bridges[&(c.bridge, c.load_case)], &truck, c, p))
+                .collect::<Result<Vec<_>, _>>()
         });
         r.map_err(|e| anyhow::anyhow!("{e}"))?;
         times.push(t);
@@ -106,7 +114,12 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     let all_steps: f64 = all.iter().map(steps_of).sum();
     println!("coupled: {} crossings (replicate 1 of every case), {threads} threads, median {t:.3} s over {repeat} runs", sample.len());
-    println!("  {:.0} crossings/s; {:.2} us per time step per thread ({:.0} steps in all)", sample.len() as f64 / t, t * threads as f64 / steps * 1e6, steps);
+    println!(
+        "  {:.0} crossings/s; {:.2} us per time step per thread ({:.0} steps in all)",
+        sample.len() as f64 / t,
+        t * threads as f64 / steps * 1e6,
+        steps
+    );
     println!("  the whole design ({} crossings, {:.2e} steps): about {:.1} s cold", all.len(), all_steps, t * all_steps / steps);
     Ok(())
 }

@@ -41,8 +41,14 @@ pub enum BridgeCase {
 pub enum VehicleCase {
     /// The truck of `--config`.
     Hs20,
-    MovingForce { force_n: f64 },
-    SprungMass { mass_kg: f64, stiffness_n_per_m: f64, damping_ns_per_m: f64 },
+    MovingForce {
+        force_n: f64,
+    },
+    SprungMass {
+        mass_kg: f64,
+        stiffness_n_per_m: f64,
+        damping_ns_per_m: f64,
+    },
 }
 
 /// The road under the wheels.
@@ -87,13 +93,15 @@ impl CaseFile {
 
 /// Reads and checks a case file.
 pub fn load(path: &Path) -> Result<CaseFile, CaseError> {
-    let text = crate::plan::read_text(path, crate::plan::MAX_FILE_BYTES).map_err(|e| CaseError::Read { path: path.to_path_buf(), why: e.to_string() })?;
+    let text =
+        crate::plan::read_text(path, crate::plan::MAX_FILE_BYTES).map_err(|e| CaseError::Read { path: path.to_path_buf(), why: e.to_string() })?;
     parse(&text, path)
 }
 
 /// Parses and checks case-file text (`path` names it in errors).
 pub fn parse(text: &str, path: &Path) -> Result<CaseFile, CaseError> {
-    let doc: toml::Table = text.parse().map_err(|e: toml::de::Error| CaseError::Syntax { path: path.to_path_buf(), why: e.to_string().trim().to_string() })?;
+    let doc: toml::Table =
+        text.parse().map_err(|e: toml::de::Error| CaseError::Syntax { path: path.to_path_buf(), why: e.to_string().trim().to_string() })?;
     let c = Checker { path };
     c.only(&doc, "", &["bridge", "vehicle", "run"])?;
     let bridge = c.bridge(c.table(&doc, "bridge")?)?;
@@ -108,11 +116,17 @@ struct Checker<'a> {
 
 fn show(v: &toml::Value) -> String {
     match v {
-        toml::Value::String(s) if s.len() > 60 => format!("{:?}... ({} characters)", &s[..s.char_indices().nth(40).map_or(s.len(), |(i, _)| i)], s.chars().count()),
+        toml::Value::String(s) if s.len() > 60 => {
+            format!("{:?}... ({} characters)", &s[..s.char_indices().nth(40).map_or(s.len(), |(i, _)| i)], s.chars().count())
+        }
         toml::Value::String(s) => format!("{s:?}"),
         other => {
             let t = other.to_string();
-            if t.len() > 60 { format!("{}...", &t[..t.char_indices().nth(40).map_or(t.len(), |(i, _)| i)]) } else { t }
+            if t.len() > 60 {
+                format!("{}...", &t[..t.char_indices().nth(40).map_or(t.len(), |(i, _)| i)])
+            } else {
+                t
+            }
         }
     }
 }
@@ -153,7 +167,11 @@ impl Checker<'_> {
             Some(v) => return Err(self.err(&key, show(v), &allowed)),
         };
         let ok = v.is_finite() && (if open { v > lo } else { v >= lo }) && v <= hi;
-        if ok { Ok(Some(v)) } else { Err(self.err(&key, v.to_string(), &allowed)) }
+        if ok {
+            Ok(Some(v))
+        } else {
+            Err(self.err(&key, v.to_string(), &allowed))
+        }
     }
 
     fn need(&self, v: Option<f64>, key: &str, allowed: &str) -> Result<f64, CaseError> {
@@ -183,23 +201,38 @@ impl Checker<'_> {
     }
 
     fn bridge(&self, t: &toml::Table) -> Result<BridgeCase, CaseError> {
-        let kind = self.string(t, "bridge", "kind", &["pipeline", "beam"])?.ok_or_else(|| self.err("bridge.kind", "(missing)", "must be \"pipeline\" (a bridge of --config) or \"beam\""))?;
+        let kind = self
+            .string(t, "bridge", "kind", &["pipeline", "beam"])?
+            .ok_or_else(|| self.err("bridge.kind", "(missing)", "must be \"pipeline\" (a bridge of --config) or \"beam\""))?;
         if kind == "pipeline" {
             self.only(t, "bridge", &["kind", "id"])?;
-            let id = self.int(t, "bridge", "id", 1, u32::MAX as i64)?.ok_or_else(|| self.err("bridge.id", "(missing)", "a pipeline bridge needs the id of a [[bridges]] entry of --config"))?;
+            let id = self
+                .int(t, "bridge", "id", 1, u32::MAX as i64)?
+                .ok_or_else(|| self.err("bridge.id", "(missing)", "a pipeline bridge needs the id of a [[bridges]] entry of --config"))?;
             return Ok(BridgeCase::Pipeline { id: id as u32 });
         }
         self.only(t, "bridge", &["kind", "span_m", "ei_n_m2", "mass_kg_per_m", "damping_ratio", "n_modes"])?;
-        let span_m = self.need(self.num(t, "bridge", "span_m", 0.0, 500.0, true)?, "bridge.span_m", "a beam needs its span, a finite number in (0, 500] m")?;
-        let ei_n_m2 = self.need(self.num(t, "bridge", "ei_n_m2", 0.0, 1e15, true)?, "bridge.ei_n_m2", "a beam needs its bending stiffness EI, a finite number in (0, 1e15] N m2")?;
-        let mass_kg_per_m = self.need(self.num(t, "bridge", "mass_kg_per_m", 0.0, 1e6, true)?, "bridge.mass_kg_per_m", "a beam needs its mass per length, a finite number in (0, 1e6] kg/m")?;
+        let span_m =
+            self.need(self.num(t, "bridge", "span_m", 0.0, 500.0, true)?, "bridge.span_m", "a beam needs its span, a finite number in (0, 500] m")?;
+        let ei_n_m2 = self.need(
+            self.num(t, "bridge", "ei_n_m2", 0.0, 1e15, true)?,
+            "bridge.ei_n_m2",
+            "a beam needs its bending stiffness EI, a finite number in (0, 1e15] N m2",
+        )?;
+        let mass_kg_per_m = self.need(
+            self.num(t, "bridge", "mass_kg_per_m", 0.0, 1e6, true)?,
+            "bridge.mass_kg_per_m",
+            "a beam needs its mass per length, a finite number in (0, 1e6] kg/m",
+        )?;
         let damping_ratio = self.num(t, "bridge", "damping_ratio", 0.0, 0.99, false)?.unwrap_or(0.0);
         let n_modes = self.int(t, "bridge", "n_modes", 1, 200)?.unwrap_or(5) as usize;
         Ok(BridgeCase::Beam { span_m, ei_n_m2, mass_kg_per_m, damping_ratio, n_modes })
     }
 
     fn vehicle(&self, t: &toml::Table) -> Result<VehicleCase, CaseError> {
-        let kind = self.string(t, "vehicle", "kind", &["hs20", "moving_force", "sprung_mass"])?.ok_or_else(|| self.err("vehicle.kind", "(missing)", "must be \"hs20\" (the truck of --config), \"moving_force\" or \"sprung_mass\""))?;
+        let kind = self
+            .string(t, "vehicle", "kind", &["hs20", "moving_force", "sprung_mass"])?
+            .ok_or_else(|| self.err("vehicle.kind", "(missing)", "must be \"hs20\" (the truck of --config), \"moving_force\" or \"sprung_mass\""))?;
         match kind {
             "hs20" => {
                 self.only(t, "vehicle", &["kind"])?;
@@ -207,13 +240,25 @@ impl Checker<'_> {
             }
             "moving_force" => {
                 self.only(t, "vehicle", &["kind", "force_n"])?;
-                let force_n = self.need(self.num(t, "vehicle", "force_n", 0.0, 1e9, true)?, "vehicle.force_n", "a moving force needs force_n, a finite number in (0, 1e9] N (downward)")?;
+                let force_n = self.need(
+                    self.num(t, "vehicle", "force_n", 0.0, 1e9, true)?,
+                    "vehicle.force_n",
+                    "a moving force needs force_n, a finite number in (0, 1e9] N (downward)",
+                )?;
                 Ok(VehicleCase::MovingForce { force_n })
             }
             _ => {
                 self.only(t, "vehicle", &["kind", "mass_kg", "stiffness_n_per_m", "damping_ns_per_m"])?;
-                let mass_kg = self.need(self.num(t, "vehicle", "mass_kg", 0.0, 1e7, true)?, "vehicle.mass_kg", "a sprung mass needs mass_kg, a finite number in (0, 1e7] kg")?;
-                let stiffness_n_per_m = self.need(self.num(t, "vehicle", "stiffness_n_per_m", 0.0, 1e12, true)?, "vehicle.stiffness_n_per_m", "a sprung mass needs stiffness_n_per_m, a finite number in (0, 1e12] N/m")?;
+                let mass_kg = self.need(
+                    self.num(t, "vehicle", "mass_kg", 0.0, 1e7, true)?,
+                    "vehicle.mass_kg",
+                    "a sprung mass needs mass_kg, a finite number in (0, 1e7] kg",
+                )?;
+                let stiffness_n_per_m = self.need(
+                    self.num(t, "vehicle", "stiffness_n_per_m", 0.0, 1e12, true)?,
+                    "vehicle.stiffness_n_per_m",
+                    "a sprung mass needs stiffness_n_per_m, a finite number in (0, 1e12] N/m",
+                )?;
                 let damping_ns_per_m = self.num(t, "vehicle", "damping_ns_per_m", 0.0, 1e12, false)?.unwrap_or(0.0);
                 Ok(VehicleCase::SprungMass { mass_kg, stiffness_n_per_m, damping_ns_per_m })
             }
@@ -221,13 +266,33 @@ impl Checker<'_> {
     }
 
     fn run(&self, t: &toml::Table) -> Result<RunCase, CaseError> {
-        self.only(t, "run", &["speed_kmh", "speed_m_s", "load_case", "road_class", "road_file", "replicate", "approach_m", "dt_s", "integrator", "free_vibration_periods", "static_correction", "gravity_m_s2", "contact"])?;
+        self.only(
+            t,
+            "run",
+            &[
+                "speed_kmh",
+                "speed_m_s",
+                "load_case",
+                "road_class",
+                "road_file",
+                "replicate",
+                "approach_m",
+                "dt_s",
+                "integrator",
+                "free_vibration_periods",
+                "static_correction",
+                "gravity_m_s2",
+                "contact",
+            ],
+        )?;
         let kmh = self.num(t, "run", "speed_kmh", 0.0, 300.0, true)?;
         let ms = self.num(t, "run", "speed_m_s", 0.0, 300.0 / 3.6, true)?;
         let (speed_m_s, speed_kmh) = match (kmh, ms) {
             (Some(v), None) => (v / 3.6, v),
             (None, Some(v)) => (v, v * 3.6),
-            (Some(_), Some(_)) => return Err(self.err("run.speed_m_s", "(given with run.speed_kmh)", "give exactly one of run.speed_kmh and run.speed_m_s")),
+            (Some(_), Some(_)) => {
+                return Err(self.err("run.speed_m_s", "(given with run.speed_kmh)", "give exactly one of run.speed_kmh and run.speed_m_s"))
+            }
             (None, None) => return Err(self.err("run.speed_kmh", "(missing)", "give exactly one of run.speed_kmh and run.speed_m_s")),
         };
         let load_case = self.int(t, "run", "load_case", 1, 2)?.unwrap_or(1) as u8;
@@ -235,11 +300,19 @@ impl Checker<'_> {
         let class = self.string(t, "run", "road_class", &names)?;
         let replicate = self.int(t, "run", "replicate", 1, 10_000)?.unwrap_or(1) as u32;
         let road = match (class, t.get("road_file")) {
-            (Some(c), None) => RoadCase::Class { class: RoadClass::from_name(c).ok_or_else(|| self.err("run.road_class", c, "must be a road class"))?, replicate },
+            (Some(c), None) => {
+                RoadCase::Class { class: RoadClass::from_name(c).ok_or_else(|| self.err("run.road_class", c, "must be a road class"))?, replicate }
+            }
             (None, Some(toml::Value::String(f))) if !f.is_empty() => RoadCase::File { path: self.path.parent().unwrap_or(Path::new(".")).join(f) },
-            (None, Some(v)) => return Err(self.err("run.road_file", show(v), "must be the path of a profile file (CSV or ERD), relative to the case file")),
-            (Some(_), Some(_)) => return Err(self.err("run.road_file", "(given with run.road_class)", "give exactly one of run.road_class and run.road_file")),
-            (None, None) => return Err(self.err("run.road_class", "(missing)", &format!("give run.road_class (one of {}) or run.road_file", names.join(", ")))),
+            (None, Some(v)) => {
+                return Err(self.err("run.road_file", show(v), "must be the path of a profile file (CSV or ERD), relative to the case file"))
+            }
+            (Some(_), Some(_)) => {
+                return Err(self.err("run.road_file", "(given with run.road_class)", "give exactly one of run.road_class and run.road_file"))
+            }
+            (None, None) => {
+                return Err(self.err("run.road_class", "(missing)", &format!("give run.road_class (one of {}) or run.road_file", names.join(", "))))
+            }
         };
         self.string(t, "run", "integrator", &["rk4"])?;
         let static_correction = match t.get("static_correction") {

@@ -5,10 +5,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::plan::Plan;
 use crate::engine::key::{explain, value_diff};
 use crate::engine::Artifact;
 use crate::engine::{Column, Mode, Pipeline, Publish, Report, Store, Table, Walk};
+use crate::plan::Plan;
 
 pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_rows: usize, progress: bool) -> anyhow::Result<i32> {
     let (pa, pb) = (super::exit::load_plan(a)?, super::exit::load_plan(b)?);
@@ -81,10 +81,22 @@ pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_ro
 /// The key columns of each results table (the leading columns that name a row); a table not
 /// listed here is keyed by its leading non-float columns.
 const KEYS: [(&str, usize); 17] = [
-    ("modes.parquet", 2), ("modes_f1.parquet", 1), ("profiles_sample.parquet", 2), ("profiles_stats.parquet", 1),
-    ("coupled.parquet", 6), ("crossing_sample.parquet", 0), ("static.parquet", 3), ("impact_factors.parquet", 5),
-    ("im_means.parquet", 4), ("chi_square.parquet", 3), ("gumbel_fits.parquet", 3), ("confidence.parquet", 2),
-    ("exceedance.parquet", 3), ("codes.parquet", 1), ("verification.parquet", 1), ("verification", 1),
+    ("modes.parquet", 2),
+    ("modes_f1.parquet", 1),
+    ("profiles_sample.parquet", 2),
+    ("profiles_stats.parquet", 1),
+    ("coupled.parquet", 6),
+    ("crossing_sample.parquet", 0),
+    ("static.parquet", 3),
+    ("impact_factors.parquet", 5),
+    ("im_means.parquet", 4),
+    ("chi_square.parquet", 3),
+    ("gumbel_fits.parquet", 3),
+    ("confidence.parquet", 2),
+    ("exceedance.parquet", 3),
+    ("codes.parquet", 1),
+    ("verification.parquet", 1),
+    ("verification", 1),
     ("bootstrap.parquet", 6),
 ];
 
@@ -93,9 +105,7 @@ const KEYS: [(&str, usize); 17] = [
 fn compare(name: &str, a: &Table, b: &Table, max_rows: usize) {
     let lead = |t: &Table| t.columns.iter().take_while(|(_, c)| !matches!(c, Column::F64(_))).count();
     let nk = KEYS.iter().find(|(n, _)| *n == name).map_or(lead(a).min(lead(b)), |(_, k)| *k).min(a.columns.len()).min(b.columns.len());
-    let key = |t: &Table, i: usize| -> String {
-        t.columns[..nk].iter().map(|(n, c)| format!("{n}={}", c.cell(i))).collect::<Vec<_>>().join(" ")
-    };
+    let key = |t: &Table, i: usize| -> String { t.columns[..nk].iter().map(|(n, c)| format!("{n}={}", c.cell(i))).collect::<Vec<_>>().join(" ") };
     let index = |t: &Table| {
         let mut seen: BTreeMap<String, usize> = BTreeMap::new();
         let mut out = BTreeMap::new();
@@ -160,7 +170,11 @@ fn g6(v: f64) -> String {
     if (-3..6).contains(&e) {
         let d = (5 - e).max(0) as usize;
         let s = format!("{v:.d$}");
-        if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     } else {
         format!("{v:.5e}")
     }

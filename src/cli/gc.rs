@@ -8,9 +8,9 @@
 
 use std::path::PathBuf;
 
-use crate::plan::Plan;
 use crate::engine::store::Live;
 use crate::engine::{Mode, Pipeline, State, Store, Walk};
+use crate::plan::Plan;
 
 pub fn gc(pipeline: &Pipeline<Plan>, store: &Store, configs: &[PathBuf], dry_run: bool) -> anyhow::Result<i32> {
     let mut live = Live::default();

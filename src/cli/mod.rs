@@ -4,9 +4,9 @@
 //! arguments or configuration.
 
 mod bench;
-mod exit;
 pub mod case;
 mod diff;
+mod exit;
 mod gc;
 mod road;
 mod show;
@@ -259,7 +259,19 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
         Command::Road { profile, span_m, format, track, segment_m, welch_m, band_lo, band_hi, out } => {
             let plan = load_plan(&cli.config)?;
             let format = format.as_deref().map(|f| if f == "erd" { crate::road::measured::Format::Erd } else { crate::road::measured::Format::Csv });
-            road::road(&plan, &road::Args { profile, format, span_m: *span_m, track: *track, segment_m: *segment_m, welch_m: *welch_m, band: (*band_lo, *band_hi), out })
+            road::road(
+                &plan,
+                &road::Args {
+                    profile,
+                    format,
+                    span_m: *span_m,
+                    track: *track,
+                    segment_m: *segment_m,
+                    welch_m: *welch_m,
+                    band: (*band_lo, *band_hi),
+                    out,
+                },
+            )
         }
         Command::ExportMesh { bridge, format, modes, out } => {
             let plan = load_plan(&cli.config)?;
@@ -274,7 +286,11 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
                 other => unreachable!("clap admits only calculix, not {other}"),
             };
             std::fs::write(out, deck)?;
-            println!("wrote {} (bridge {bridge}, {} deck nodes; uncalibrated materials: compare with uncalibrated_freq_hz)", out.display(), spec.mesh().nodes());
+            println!(
+                "wrote {} (bridge {bridge}, {} deck nodes; uncalibrated materials: compare with uncalibrated_freq_hz)",
+                out.display(),
+                spec.mesh().nodes()
+            );
             Ok(0)
         }
         Command::Slurm(args) => {
@@ -287,7 +303,6 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
         }
     }
 }
-
 
 fn destinations(cli: &Cli) -> Destinations {
     let figures = cli.figures_dir.clone().unwrap_or_else(|| cli.results_dir.with_file_name("figures"));

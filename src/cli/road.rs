@@ -130,7 +130,8 @@ fn charts(u: &measured::Uniform, ir: &iri::Iri, cl: &classify::Classification, n
     let lg = |v: f64| v.log10();
     let psd: Vec<(f64, f64)> = n.iter().zip(g).filter(|(_, g)| **g > 0.0).map(|(n, g)| (lg(*n), lg(*g))).collect();
     let (lo, hi) = (n[0], n[n.len() - 1]);
-    let line = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> { (0..=40).map(|i| lo * (hi / lo).powf(i as f64 / 40.0)).map(|x| (lg(x), lg(f(x)))).collect() };
+    let line =
+        |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> { (0..=40).map(|i| lo * (hi / lo).powf(i as f64 / 40.0)).map(|x| (lg(x), lg(f(x)))).collect() };
     let mut series = vec![Series::line("Welch PSD", psd, COLORS[0])];
     // ISO 8608 class boundaries (w = 2) between A|B ... G|H.
     for i in 0..7 {
@@ -138,11 +139,22 @@ fn charts(u: &measured::Uniform, ir: &iri::Iri, cl: &classify::Classification, n
         let label = format!("ISO {}|{} boundary", classify::ISO_CLASSES[i as usize], classify::ISO_CLASSES[i as usize + 1]);
         series.push(Series::line(&label, line(&|x| b * (x / ISO_N0).powi(-2)), COLORS[7]).dashed());
     }
-    let fit_pts: Vec<(f64, f64)> = line(&|x| cl.fit.at(x)).into_iter().filter(|p| p.0 >= lg(cl.fit.n_lo_cycle_per_m) && p.0 <= lg(cl.fit.n_hi_cycle_per_m)).collect();
-    series.push(Series::line(&format!("fit: Gd(0.1) = {:.0}e-6 m3, w = {:.2}, ISO {}", cl.fit.gd_n0_m3 * 1e6, cl.fit.w, cl.iso.class), fit_pts, COLORS[1]));
+    let fit_pts: Vec<(f64, f64)> =
+        line(&|x| cl.fit.at(x)).into_iter().filter(|p| p.0 >= lg(cl.fit.n_lo_cycle_per_m) && p.0 <= lg(cl.fit.n_hi_cycle_per_m)).collect();
+    series.push(Series::line(
+        &format!("fit: Gd(0.1) = {:.0}e-6 m3, w = {:.2}, ISO {}", cl.fit.gd_n0_m3 * 1e6, cl.fit.w, cl.iso.class),
+        fit_pts,
+        COLORS[1],
+    ));
     let ymin = psd_floor(g);
     vec![
-        Chart { title: format!("measured profile ({track})"), x_label: "x (m)".into(), y_label: "elevation (mm)".into(), series: vec![Series::line("", prof, COLORS[0])], ..Default::default() },
+        Chart {
+            title: format!("measured profile ({track})"),
+            x_label: "x (m)".into(),
+            y_label: "elevation (mm)".into(),
+            series: vec![Series::line("", prof, COLORS[0])],
+            ..Default::default()
+        },
         Chart {
             title: "displacement PSD".into(),
             x_label: "log10 n (cycle/m)".into(),
@@ -164,5 +176,9 @@ fn charts(u: &measured::Uniform, ir: &iri::Iri, cl: &classify::Classification, n
 
 fn psd_floor(g: &[f64]) -> f64 {
     let min = g.iter().filter(|v| **v > 0.0).fold(f64::INFINITY, |a, v| a.min(*v));
-    if min.is_finite() { min.log10() - 0.3 } else { -12.0 }
+    if min.is_finite() {
+        min.log10() - 0.3
+    } else {
+        -12.0
+    }
 }

@@ -19,9 +19,9 @@ use anyhow::Context;
 use serde_json::json;
 
 use super::case::{self, BridgeCase, CaseFile, RoadCase, VehicleCase};
-use crate::plan::{Plan, RoadPlan};
 use crate::coupled::{History, ModalBridge};
 use crate::engine::{Mode, Store, Table, Walk};
+use crate::plan::{Plan, RoadPlan};
 use crate::plot::{self, Chart, Series, COLORS};
 use crate::road::{Profile, ProfileSpec, Psd, RoadClass};
 use crate::study::{self, Cell, RoadSpec, Settings, WindowSpec};
@@ -37,7 +37,14 @@ const LEAD_M: f64 = 30.0;
 /// Runs a case file. `plan` is `--config`, loaded only if the case needs it.
 pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyhow::Result<i32> {
     let case = case::load(case_path).map_err(|e| bad(e.to_string()))?;
-    let plan = if case.needs_config() { Some(super::exit::load_plan(cfg).with_context(|| format!("{} needs --config (a pipeline bridge, the hs20 truck or a rough road class)", case_path.display()))?) } else { None };
+    let plan = if case.needs_config() {
+        Some(
+            super::exit::load_plan(cfg)
+                .with_context(|| format!("{} needs --config (a pipeline bridge, the hs20 truck or a rough road class)", case_path.display()))?,
+        )
+    } else {
+        None
+    };
     let plan = plan.as_ref();
     let r = &case.run;
     let (class, replicate) = match &r.road {
@@ -48,7 +55,9 @@ pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyh
     let vehicle: VehicleModel = match case.vehicle {
         VehicleCase::Hs20 => plan.map(|p| p.vehicle.truck.model()).context("the hs20 truck is --config's")?,
         VehicleCase::MovingForce { force_n } => moving_forces(&[(0.0, force_n)]),
-        VehicleCase::SprungMass { mass_kg, stiffness_n_per_m, damping_ns_per_m } => sprung_mass(mass_kg, stiffness_n_per_m, damping_ns_per_m, gravity),
+        VehicleCase::SprungMass { mass_kg, stiffness_n_per_m, damping_ns_per_m } => {
+            sprung_mass(mass_kg, stiffness_n_per_m, damping_ns_per_m, gravity)
+        }
     };
     // Settings: the pipeline's for a pipeline bridge, the case's own (with stated defaults) for a beam.
     let mut settings = match (&case.bridge, plan) {
@@ -106,12 +115,18 @@ pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyh
     };
     let steps = ((settings.approach_m + bridge.span_m + vehicle.length_m()) / r.speed_m_s) / settings.dt_s;
     if steps > 5e7 {
-        return Err(bad(format!("{}: run.dt_s = {}: {steps:.2e} time steps; at most 5e7 are run (raise run.dt_s or lower run.approach_m)", case_path.display(), settings.dt_s)));
+        return Err(bad(format!(
+            "{}: run.dt_s = {}: {steps:.2e} time steps; at most 5e7 are run (raise run.dt_s or lower run.approach_m)",
+            case_path.display(),
+            settings.dt_s
+        )));
     }
     let cell = Cell { bridge: bridge_id, load_case: r.load_case, speed_kmh: r.speed_kmh, class, replicate };
     let profile = profile(plan, &case, &cell, &settings, &bridge, &vehicle)?;
     let res = study::crossing::run(&settings, &bridge, &vehicle, &centres, &profile, r.speed_m_s, true).map_err(|e| match e {
-        study::CrossingError::Coupled(crate::coupled::run::CoupledError::TimeStep { .. }, _) => bad(format!("{}: run.dt_s: {e}", case_path.display())),
+        study::CrossingError::Coupled(crate::coupled::run::CoupledError::TimeStep { .. }, _) => {
+            bad(format!("{}: run.dt_s: {e}", case_path.display()))
+        }
         other => anyhow::Error::new(super::exit::Exit(1)).context(other.to_string()),
     })?;
     let g = (0..res.rs_m.len()).max_by(|&a, &b| res.rs_m[a].total_cmp(&res.rs_m[b])).unwrap_or(0);
@@ -135,13 +150,24 @@ pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyh
 }
 
 /// Bridge `id` of the plan, from its cached (or freshly computed) modes.
-fn pipeline_bridge(plan: &Plan, store: &Store, cfg: &Path, id: u32, settings: &Settings, vehicle: &VehicleModel, centres: &[f64]) -> anyhow::Result<ModalBridge> {
+fn pipeline_bridge(
+    plan: &Plan,
+    store: &Store,
+    cfg: &Path,
+    id: u32,
+    settings: &Settings,
+    vehicle: &VehicleModel,
+    centres: &[f64],
+) -> anyhow::Result<ModalBridge> {
     if plan.bridge(id).is_none() {
         let ids: Vec<String> = plan.bridges.iter().map(|b| b.id.to_string()).collect();
         return Err(bad(format!("bridge.id = {id}: no such bridge in {}; ids are {}", cfg.display(), ids.join(", "))));
     }
     if !plan.design.bridges().contains(&id) {
-        return Err(bad(format!("bridge.id = {id}: bridge {id} is not in the design of {}: add it to design.main_bridges or validation_bridges", cfg.display())));
+        return Err(bad(format!(
+            "bridge.id = {id}: bridge {id} is not in the design of {}: add it to design.main_bridges or validation_bridges",
+            cfg.display()
+        )));
     }
     let walk = Walk { pipeline: &crate::stages::pipeline(), plan, store, progress: false };
     let reports = walk.walk(&["modes".to_string()], Mode::Execute).map_err(anyhow::Error::msg)?;
@@ -200,15 +226,28 @@ fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, s: &Settings, brid
     let seed = plan.map(|p| p.seed).context("a rough road needs --config's seed")?;
     if let Some(m) = plan.and_then(|p| p.road.measured.as_ref()) {
         if cell.class != m.class {
-            return Err(bad(format!("run.road_class = {:?}: the road of --config is road.file {:?} (road.source = \"{}\"), of class {:?}; give run.road_class = {:?}", cell.class.name(), m.file, m.source.name(), m.class.name(), m.class.name())));
+            return Err(bad(format!(
+                "run.road_class = {:?}: the road of --config is road.file {:?} (road.source = \"{}\"), of class {:?}; give run.road_class = {:?}",
+                cell.class.name(),
+                m.file,
+                m.source.name(),
+                m.class.name(),
+                m.class.name()
+            )));
         }
     }
     // The pipeline's spec of this cell (a window's offset is drawn for the pipeline's grid),
     // carried to the case's grid: a window keeps its place on the file.
     let pipeline_road = plan.map(|p| &p.road).unwrap_or(&road);
     Ok(match study::spec_of(pipeline_road, cell, bridge.span_m, seed) {
-        RoadSpec::Window(w) => study::profile_of(&RoadSpec::Window(WindowSpec { start_m: w.start_m + (spec.x0_m - w.x0_m), x0_m: spec.x0_m, points: spec.points, ..w }), seed, &cell.id()),
-        RoadSpec::Synthetic(p) => study::profile_of(&RoadSpec::Synthetic(ProfileSpec { x0_m: spec.x0_m, points: spec.points, ..p }), seed, &cell.id()),
+        RoadSpec::Window(w) => study::profile_of(
+            &RoadSpec::Window(WindowSpec { start_m: w.start_m + (spec.x0_m - w.x0_m), x0_m: spec.x0_m, points: spec.points, ..w }),
+            seed,
+            &cell.id(),
+        ),
+        RoadSpec::Synthetic(p) => {
+            study::profile_of(&RoadSpec::Synthetic(ProfileSpec { x0_m: spec.x0_m, points: spec.points, ..p }), seed, &cell.id())
+        }
     })
 }
 

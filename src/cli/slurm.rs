@@ -85,14 +85,8 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
     let out = abs(&a.out)?;
     let workdir = std::env::current_dir()?;
     let exe = std::env::current_exe().context("cannot find the repro binary's own path")?;
-    let common = format!(
-        "{} --config {} --cache-dir {} --results-dir {} --figures-dir {}",
-        sh(&exe),
-        sh(&config),
-        sh(&cache),
-        sh(&results),
-        sh(&figures)
-    );
+    let common =
+        format!("{} --config {} --cache-dir {} --results-dir {} --figures-dir {}", sh(&exe), sh(&config), sh(&cache), sh(&results), sh(&figures));
     let header = |name: &str, log: &str| {
         let mut h = format!("#!/bin/bash\n#SBATCH --job-name={name}\n#SBATCH --cpus-per-task={}\n#SBATCH --time={}\n", a.cpus_per_task, a.time);
         if let Some(p) = &a.partition {

@@ -24,9 +24,9 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::{usage, Exit};
+use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::plan::compose::{at_path, compose};
 use crate::plan::Plan;
-use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::stages::report::CLASSES;
 
 #[derive(Debug, Deserialize)]
@@ -78,11 +78,17 @@ fn load(path: &Path) -> anyhow::Result<(PathBuf, String, Vec<Variant>)> {
     let text = crate::plan::read_text(path, crate::plan::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let file: SweepFile = toml::from_str(&text).map_err(|e| usage(format!("{}: {e}", path.display())))?;
     let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
-    let base_text = crate::plan::read_text(&base_path, crate::plan::MAX_FILE_BYTES).map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
+    let base_text = crate::plan::read_text(&base_path, crate::plan::MAX_FILE_BYTES)
+        .map_err(|e| usage(format!("{}: base = {:?}: {e}", path.display(), file.base)))?;
     // A base built on another is composed first, so `set` and `unset` see every key.
     let composed = compose(&base_text, &base_path).map_err(|e| anyhow::Error::new(Exit(2)).context(format!("the base configuration: {e}")))?;
     let base: toml::Value = toml::from_str(composed.as_deref().unwrap_or(&base_text)).map_err(|e| usage(format!("{}: {e}", base_path.display())))?;
-    let mut variants = vec![Variant { name: "base".into(), factor: "base".into(), overrides: String::new(), plan: Plan::parse(&base_text, &base_path).map_err(|e| e.to_string()) }];
+    let mut variants = vec![Variant {
+        name: "base".into(),
+        factor: "base".into(),
+        overrides: String::new(),
+        plan: Plan::parse(&base_text, &base_path).map_err(|e| e.to_string()),
+    }];
     if let Err(e) = &variants[0].plan {
         return Err(anyhow::Error::new(Exit(2)).context(format!("the base configuration: {e}")));
     }
@@ -93,7 +99,12 @@ fn load(path: &Path) -> anyhow::Result<(PathBuf, String, Vec<Variant>)> {
         }
         let words: Vec<String> = v.set.iter().map(|(k, x)| format!("{k} = {x}")).chain(v.unset.iter().map(|k| format!("{k} removed"))).collect();
         let plan = apply(&base, v).and_then(|t| Plan::parse(&t, &base_path).map_err(|e| e.to_string()));
-        variants.push(Variant { name: v.name.clone(), factor: v.factor.clone().unwrap_or_else(|| v.name.clone()), overrides: words.join("; "), plan });
+        variants.push(Variant {
+            name: v.name.clone(),
+            factor: v.factor.clone().unwrap_or_else(|| v.name.clone()),
+            overrides: words.join("; "),
+            plan,
+        });
     }
     Ok((base_path, base_text, variants))
 }
@@ -113,22 +124,32 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
     out.push(("Table 5 confidence, max".into(), conf.iter().copied().fold(f64::NEG_INFINITY, f64::max)));
     let exc = get("exceedance")?;
     let (el, ee) = (exc.i64s("load_case")?, exc.i64s("exceed")?);
-    out.push(("Table 6 max exceedances (load case I)".into(), (0..exc.height()).filter(|&i| el[i] == 1).map(|i| ee[i]).max().map_or(f64::NAN, |m| m as f64)));
+    out.push((
+        "Table 6 max exceedances (load case I)".into(),
+        (0..exc.height()).filter(|&i| el[i] == 1).map(|i| ee[i]).max().map_or(f64::NAN, |m| m as f64),
+    ));
     let ims = get("impact_factors")?;
     let (b, l, c, im) = (ims.i64s("bridge")?, ims.i64s("load_case")?, ims.strs("road_class")?, ims.f64s("im")?);
     for class in CLASSES.iter().rev() {
-        let v: Vec<f64> = (0..ims.height()).filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32)) && (l[i] == 1 || l[i] == 2) && c[i] == *class).map(|i| im[i]).collect();
+        let v: Vec<f64> = (0..ims.height())
+            .filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32)) && (l[i] == 1 || l[i] == 2) && c[i] == *class)
+            .map(|i| im[i])
+            .collect();
         // Both load cases, as the report's class means (Fig. 12).
         out.push((format!("mean IM, {class}"), v.iter().sum::<f64>() / v.len() as f64));
     }
     let st = get("static")?;
     let (gov, g, pg) = (st.bools("governing")?, st.i64s("girder")?, st.i64s("paper_girder")?);
     let named = (0..st.height()).filter(|&i| gov[i] && pg[i] > 0).count();
-    out.push((format!("governing girders as the paper (of {named})"), (0..st.height()).filter(|&i| gov[i] && pg[i] > 0 && g[i] == pg[i]).count() as f64));
+    out.push((
+        format!("governing girders as the paper (of {named})"),
+        (0..st.height()).filter(|&i| gov[i] && pg[i] > 0 && g[i] == pg[i]).count() as f64,
+    ));
     // Speed: Spearman's rank correlation of case mean IM with speed, per (bridge, load case,
     // class) of the main bridges, averaged.
     let means = get("im_means")?;
-    let (mb, ml, ms, mc, mm) = (means.i64s("bridge")?, means.i64s("load_case")?, means.f64s("speed_kmh")?, means.strs("road_class")?, means.f64s("mean")?);
+    let (mb, ml, ms, mc, mm) =
+        (means.i64s("bridge")?, means.i64s("load_case")?, means.f64s("speed_kmh")?, means.strs("road_class")?, means.f64s("mean")?);
     let mut series: BTreeMap<(i64, i64, String), Vec<(f64, f64)>> = BTreeMap::new();
     for i in (0..means.height()).filter(|&i| plan.design.main_bridges.contains(&(mb[i] as u32)) && mc[i] != "smooth") {
         series.entry((mb[i], ml[i], mc[i].clone())).or_default().push((ms[i], mm[i]));
@@ -169,7 +190,15 @@ pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
     ]
 }
 
-pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Path, figures: &Path, progress: bool, check: bool) -> anyhow::Result<i32> {
+pub fn sweep(
+    pipeline: &Pipeline<Plan>,
+    store: &Store,
+    path: &Path,
+    results: &Path,
+    figures: &Path,
+    progress: bool,
+    check: bool,
+) -> anyhow::Result<i32> {
     let (_, _, variants) = load(path)?;
     if check {
         for v in &variants {
@@ -208,7 +237,10 @@ pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Pa
                 cached += cases_cached;
             }
         }
-        let computed = format!("computed: {}; {cases} cases computed, {cached} cached", if stages.is_empty() { "nothing".to_string() } else { stages.join(" ") });
+        let computed = format!(
+            "computed: {}; {cases} cases computed, {cached} cached",
+            if stages.is_empty() { "nothing".to_string() } else { stages.join(" ") }
+        );
         let mut tables = BTreeMap::new();
         for a in reports.iter().flat_map(|r| r.outputs.iter()) {
             if let Ok(t) = Table::from_parquet(&a.bytes) {
@@ -216,7 +248,12 @@ pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Pa
             }
         }
         let m = metrics(&tables, plan)?;
-        println!("{:<40} {:>6.1} s ({computed})  {}", v.name, t0.elapsed().as_secs_f64(), m.iter().map(|(k, x)| format!("{k}: {x:.4}")).collect::<Vec<_>>().join(", "));
+        println!(
+            "{:<40} {:>6.1} s ({computed})  {}",
+            v.name,
+            t0.elapsed().as_secs_f64(),
+            m.iter().map(|(k, x)| format!("{k}: {x:.4}")).collect::<Vec<_>>().join(", ")
+        );
         for (k, x) in &m {
             rows.push((v.name.clone(), v.factor.clone(), v.overrides.clone(), k.clone(), *x));
         }
@@ -233,13 +270,20 @@ pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Pa
         .with("change", Column::F64(rows.iter().map(|r| r.4 - base.get(&r.3).copied().unwrap_or(f64::NAN)).collect()));
     // Written beside the run's results, each atomically; REPORT.md (the report stage's, in the
     // manifest) is left alone and links to SENSITIVITY.md.
-    let write = |path: std::path::PathBuf, bytes: &[u8]| crate::engine::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()));
+    let write = |path: std::path::PathBuf, bytes: &[u8]| {
+        crate::engine::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()))
+    };
     write(results.join("sensitivity.parquet"), &t.to_parquet()?)?;
     let png = figure(&variants, &runs).map_err(anyhow::Error::msg)?;
     write(figures.join("sensitivity.png"), &png)?;
     let md = section(path, &variants, &runs, &skipped);
     write(results.join("SENSITIVITY.md"), format!("# Sensitivity of the paper's conclusions\n\n{md}").as_bytes())?;
-    println!("wrote {}, {}, {}", results.join("sensitivity.parquet").display(), figures.join("sensitivity.png").display(), results.join("SENSITIVITY.md").display());
+    println!(
+        "wrote {}, {}, {}",
+        results.join("sensitivity.parquet").display(),
+        figures.join("sensitivity.png").display(),
+        results.join("SENSITIVITY.md").display()
+    );
     Ok(if skipped.is_empty() { 0 } else { 1 })
 }
 
@@ -247,15 +291,19 @@ pub fn sweep(pipeline: &Pipeline<Plan>, store: &Store, path: &Path, results: &Pa
 fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<Vec<u8>, crate::plot::PlotError> {
     use crate::plot::tornado::{png, Panel};
     let Some((_, base)) = runs.first() else { return png(&[], 1, (520, 360)) };
-    let panels: Vec<Panel> = base.iter().enumerate().map(|(j, (metric, b))| {
-        let mut by: BTreeMap<&str, (f64, f64)> = BTreeMap::new();
-        for (vi, m) in runs.iter().skip(1) {
-            let x = m.get(j).map_or(f64::NAN, |p| p.1);
-            let e = by.entry(variants[*vi].factor.as_str()).or_insert((x, x));
-            *e = (e.0.min(x), e.1.max(x));
-        }
-        Panel { title: metric.clone(), base: *b, rows: by.into_iter().map(|(k, (lo, hi))| (k.to_string(), lo, hi)).collect() }
-    }).collect();
+    let panels: Vec<Panel> = base
+        .iter()
+        .enumerate()
+        .map(|(j, (metric, b))| {
+            let mut by: BTreeMap<&str, (f64, f64)> = BTreeMap::new();
+            for (vi, m) in runs.iter().skip(1) {
+                let x = m.get(j).map_or(f64::NAN, |p| p.1);
+                let e = by.entry(variants[*vi].factor.as_str()).or_insert((x, x));
+                *e = (e.0.min(x), e.1.max(x));
+            }
+            Panel { title: metric.clone(), base: *b, rows: by.into_iter().map(|(k, (lo, hi))| (k.to_string(), lo, hi)).collect() }
+        })
+        .collect();
     png(&panels, 3, (520, 360))
 }
 
@@ -270,13 +318,30 @@ fn section(path: &Path, variants: &[Variant], runs: &[(usize, Vec<(String, f64)>
         for (j, (claim, _)) in first.iter().enumerate() {
             let fails: Vec<String> = verdicts.iter().filter(|(_, c)| !c[j].1).map(|(vi, _)| variants[*vi].name.clone()).collect();
             let holds = verdicts.len() - fails.len();
-            let _ = writeln!(w, "| {claim} | {holds} of {} runs{} | {} |", verdicts.len(), if fails.is_empty() { " (survives every variant)" } else { "" }, if fails.is_empty() { "-".into() } else { fails.join(", ") });
+            let _ = writeln!(
+                w,
+                "| {claim} | {holds} of {} runs{} | {} |",
+                verdicts.len(),
+                if fails.is_empty() { " (survives every variant)" } else { "" },
+                if fails.is_empty() { "-".into() } else { fails.join(", ") }
+            );
         }
     }
     if let Some((_, base)) = runs.first() {
-        let _ = writeln!(w, "\n| variant | overrides | {} |\n|---|---|{}", base.iter().map(|(k, _)| k.as_str()).collect::<Vec<_>>().join(" | "), "---|".repeat(base.len()));
+        let _ = writeln!(
+            w,
+            "\n| variant | overrides | {} |\n|---|---|{}",
+            base.iter().map(|(k, _)| k.as_str()).collect::<Vec<_>>().join(" | "),
+            "---|".repeat(base.len())
+        );
         for (vi, m) in runs {
-            let _ = writeln!(w, "| {} | {} | {} |", variants[*vi].name, if variants[*vi].overrides.is_empty() { "-" } else { &variants[*vi].overrides }, m.iter().map(|(_, x)| if x.fract() == 0.0 { format!("{x:.0}") } else { format!("{x:.3}") }).collect::<Vec<_>>().join(" | "));
+            let _ = writeln!(
+                w,
+                "| {} | {} | {} |",
+                variants[*vi].name,
+                if variants[*vi].overrides.is_empty() { "-" } else { &variants[*vi].overrides },
+                m.iter().map(|(_, x)| if x.fract() == 0.0 { format!("{x:.0}") } else { format!("{x:.3}") }).collect::<Vec<_>>().join(" | ")
+            );
         }
     }
     for (name, e) in skipped {

@@ -9,22 +9,33 @@ use crate::stages::report::{CALIBRATION, FORMULA, REPRODUCTION};
 /// Prints the checks; returns the exit code.
 pub fn print(t: &Table) -> anyhow::Result<i32> {
     let (name, src, kind, paper, ours) = (t.strs("check")?, t.strs("source")?, t.strs("kind")?, t.f64s("paper")?, t.f64s("ours")?);
-    let (lo, hi, dist, unit, rule, verdict, required) = (t.f64s("lo")?, t.f64s("hi")?, t.f64s("distance")?, t.strs("unit")?, t.strs("rule")?, t.strs("verdict")?, t.bools("required")?);
+    let (lo, hi, dist, unit, rule, verdict, required) =
+        (t.f64s("lo")?, t.f64s("hi")?, t.f64s("distance")?, t.strs("unit")?, t.strs("rule")?, t.strs("verdict")?, t.bools("required")?);
     let count = |k: &str, v: &str| (0..t.height()).filter(|&i| kind[i] == k && verdict[i] == v).count();
     let total = |k: &str| (0..t.height()).filter(|&i| kind[i] == k).count();
-    for (k, title) in [(REPRODUCTION, "reproduction checks (values out of the simulation; [bootstrap interval])"), (FORMULA, "formula checks (the paper's equations transcribed)"), (CALIBRATION, "calibration (shown, never counted as agreement)")] {
+    for (k, title) in [
+        (REPRODUCTION, "reproduction checks (values out of the simulation; [bootstrap interval])"),
+        (FORMULA, "formula checks (the paper's equations transcribed)"),
+        (CALIBRATION, "calibration (shown, never counted as agreement)"),
+    ] {
         println!("{title}:");
         for i in (0..t.height()).filter(|&i| kind[i] == k) {
             let iv = if lo[i] == hi[i] { String::new() } else { format!(" [{:.4}, {:.4}]", lo[i], hi[i]) };
             let req = if required[i] { " REQUIRED" } else { "" };
-            println!("  {:<10} {:<66} paper {:>10.4}  ours {:>10.4}{iv}  distance {:+.4} {}  [{}; {}]{req}", verdict[i], name[i], paper[i], ours[i], dist[i], unit[i], rule[i], src[i]);
+            println!(
+                "  {:<10} {:<66} paper {:>10.4}  ours {:>10.4}{iv}  distance {:+.4} {}  [{}; {}]{req}",
+                verdict[i], name[i], paper[i], ours[i], dist[i], unit[i], rule[i], src[i]
+            );
         }
     }
     let (fp, ff) = (count(FORMULA, "pass"), count(FORMULA, "FAIL"));
     let (ra, rc, rd) = (count(REPRODUCTION, "agrees"), count(REPRODUCTION, "consistent"), count(REPRODUCTION, "differs"));
     println!("formula checks: {fp} passed, {ff} failed");
     println!("calibration: {} shown (not counted)", total(CALIBRATION));
-    println!("reproduction checks: {ra} of {} agree (paper inside our interval), {rc} consistent in verdict only, {rd} differ (see results/REPORT.md)", total(REPRODUCTION));
+    println!(
+        "reproduction checks: {ra} of {} agree (paper inside our interval), {rc} consistent in verdict only, {rd} differ (see results/REPORT.md)",
+        total(REPRODUCTION)
+    );
     let required_differ = (0..t.height()).filter(|&i| kind[i] == REPRODUCTION && required[i] && verdict[i] == "differs").count();
     Ok(if ff == 0 && required_differ == 0 { 0 } else { 1 })
 }

@@ -89,9 +89,21 @@ pub fn diverging(v: f64) -> RGBColor {
 }
 
 fn extent(c: &Chart) -> ((f64, f64), (f64, f64)) {
-    let xs = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).chain(c.bars.iter().flat_map(|b| b.bins.iter().flat_map(|b| [b.0, b.1]))).chain(c.cells.iter().flat_map(|q| [q.0, q.1]));
-    let ys = c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).chain(c.bars.iter().flat_map(|b| b.bins.iter().map(|b| b.2))).chain(c.cells.iter().flat_map(|q| [q.2, q.3])).chain(if c.cells.is_empty() { Some(0.0) } else { None });
-    let mm = |it: &mut dyn Iterator<Item = f64>| it.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let xs = c
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .chain(c.bars.iter().flat_map(|b| b.bins.iter().flat_map(|b| [b.0, b.1])))
+        .chain(c.cells.iter().flat_map(|q| [q.0, q.1]));
+    let ys = c
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .chain(c.bars.iter().flat_map(|b| b.bins.iter().map(|b| b.2)))
+        .chain(c.cells.iter().flat_map(|q| [q.2, q.3]))
+        .chain(if c.cells.is_empty() { Some(0.0) } else { None });
+    let mm =
+        |it: &mut dyn Iterator<Item = f64>| it.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     let (mut x, mut y) = (mm(&mut xs.into_iter()), mm(&mut ys.into_iter()));
     if !x.0.is_finite() {
         x = (0.0, 1.0);
@@ -127,11 +139,19 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &
         .map_err(|x| e(&x))?;
     let cats = c.x_categories.clone();
     let mut mesh = chart.configure_mesh();
-    mesh.x_desc(c.x_label.as_str()).y_desc(c.y_label.as_str()).label_style(("sans-serif", 13)).axis_desc_style(("sans-serif", 14)).light_line_style(RGBColor(235, 235, 235));
+    mesh.x_desc(c.x_label.as_str())
+        .y_desc(c.y_label.as_str())
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .light_line_style(RGBColor(235, 235, 235));
     let fmt = move |v: &f64| match &cats {
         Some(names) => {
             let i = v.round();
-            if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() { names[i as usize].clone() } else { String::new() }
+            if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+                names[i as usize].clone()
+            } else {
+                String::new()
+            }
         }
         None => format!("{v}"),
     };
@@ -140,7 +160,9 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &
     }
     mesh.draw().map_err(|x| e(&x))?;
     let vmax = c.cells.iter().fold(0.0f64, |m, q| m.max(q.4.abs())).max(1e-300);
-    chart.draw_series(c.cells.iter().map(|&(x0, x1, y0, y1, v)| Rectangle::new([(x0, y0), (x1, y1)], diverging(v / vmax).filled()))).map_err(|x| e(&x))?;
+    chart
+        .draw_series(c.cells.iter().map(|&(x0, x1, y0, y1, v)| Rectangle::new([(x0, y0), (x1, y1)], diverging(v / vmax).filled())))
+        .map_err(|x| e(&x))?;
     for b in &c.bars {
         let color = b.color;
         chart
@@ -157,7 +179,8 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &
         } else {
             chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?
         };
-        anno.label(s.label.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 }));
+        anno.label(s.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 }));
         if s.markers {
             chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|x| e(&x))?;
         }

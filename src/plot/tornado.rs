@@ -33,7 +33,11 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
     let names: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
     let fmt = move |v: &f64| {
         let i = v.round();
-        if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() { names[i as usize].clone() } else { String::new() }
+        if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+            names[i as usize].clone()
+        } else {
+            String::new()
+        }
     };
     chart
         .configure_mesh()
@@ -47,16 +51,25 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
     for (i, (_, lo, hi)) in rows.iter().enumerate() {
         let y = i as f64;
         if *lo < p.base {
-            chart.draw_series(std::iter::once(Rectangle::new([(*lo, y - 0.35), (p.base.min(*hi), y + 0.35)], lo_c.mix(0.6).filled()))).map_err(|x| e(&x))?;
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(*lo, y - 0.35), (p.base.min(*hi), y + 0.35)], lo_c.mix(0.6).filled())))
+                .map_err(|x| e(&x))?;
         }
         if *hi > p.base {
-            chart.draw_series(std::iter::once(Rectangle::new([(p.base.max(*lo), y - 0.35), (*hi, y + 0.35)], hi_c.mix(0.6).filled()))).map_err(|x| e(&x))?;
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(p.base.max(*lo), y - 0.35), (*hi, y + 0.35)], hi_c.mix(0.6).filled())))
+                .map_err(|x| e(&x))?;
         }
         if lo == hi {
             chart.draw_series(std::iter::once(Circle::new((*lo, y), 3, BLACK.filled()))).map_err(|x| e(&x))?;
         }
     }
-    chart.draw_series(std::iter::once(PathElement::new(vec![(p.base, -0.5), (p.base, n as f64 - 0.5)], ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 2 }))).map_err(|x| e(&x))?;
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(p.base, -0.5), (p.base, n as f64 - 0.5)],
+            ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 2 },
+        )))
+        .map_err(|x| e(&x))?;
     Ok(())
 }
 

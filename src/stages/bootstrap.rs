@@ -9,8 +9,8 @@ use rayon::prelude::*;
 
 use super::distribution::{chi_square_of, groups, label};
 use crate::codes::proposed;
-use crate::plan::Plan;
 use crate::engine::{Column, StageError, Table};
+use crate::plan::Plan;
 use crate::road::RoadClass;
 use crate::stats::bootstrap::{identity, intervals, resample};
 use crate::stats::{fit, Family};
@@ -67,15 +67,26 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
     let st = &plan.statistics;
     // The resampled values of each case.
     let mut at = 0;
-    let cases: Vec<(&(u32, u8, f64, String, Vec<usize>), Vec<f64>)> = data.cases.iter().map(|c| {
-        let v = idx[at..at + c.4.len()].iter().map(|&i| data.im[i]).collect();
-        at += c.4.len();
-        (c, v)
-    }).collect();
+    let cases: Vec<(&(u32, u8, f64, String, Vec<usize>), Vec<f64>)> = data
+        .cases
+        .iter()
+        .map(|c| {
+            let v = idx[at..at + c.4.len()].iter().map(|&i| data.im[i]).collect();
+            at += c.4.len();
+            (c, v)
+        })
+        .collect();
     let sample = |ids: &[u32], lc: u8, class: &str| -> Vec<f64> {
         cases.iter().filter(|(c, _)| ids.contains(&c.0) && c.1 == lc && c.3 == class).flat_map(|(_, v)| v.iter().copied()).collect()
     };
-    let key = |statistic, bridges: &str, load_case: i64, speed_kmh: f64, road_class: &str, distribution: &str| Key { statistic, bridges: bridges.into(), load_case, speed_kmh, road_class: road_class.into(), distribution: distribution.into() };
+    let key = |statistic, bridges: &str, load_case: i64, speed_kmh: f64, road_class: &str, distribution: &str| Key {
+        statistic,
+        bridges: bridges.into(),
+        load_case,
+        speed_kmh,
+        road_class: road_class.into(),
+        distribution: distribution.into(),
+    };
     let classes: Vec<RoadClass> = plan.design.road_classes.iter().copied().filter(|c| *c != RoadClass::Smooth).collect();
     let main = &plan.design.main_bridges;
     let main_label = label(main);
@@ -102,7 +113,10 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
                     levels.push(fit(Family::ExtremeI, st.fit, &x).map_or(f64::NAN, |d| d.cdf(im)));
                 }
             }
-            out.push((key("confidence", &name, 0, f64::NAN, class.name(), Family::ExtremeI.name()), levels.iter().sum::<f64>() / levels.len() as f64));
+            out.push((
+                key("confidence", &name, 0, f64::NAN, class.name(), Family::ExtremeI.name()),
+                levels.iter().sum::<f64>() / levels.len() as f64,
+            ));
         }
     }
     for &b in &plan.design.validation_bridges {
@@ -119,16 +133,27 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
         out.push((key("case_mean", &c.0.to_string(), c.1 as i64, c.2, &c.3, ""), mean(v)));
     }
     for &class in &classes {
-        let v: Vec<f64> = cases.iter().filter(|(c, _)| main.contains(&c.0) && (c.1 == 1 || c.1 == 2) && c.3 == class.name()).flat_map(|(_, v)| v.iter().copied()).collect();
+        let v: Vec<f64> = cases
+            .iter()
+            .filter(|(c, _)| main.contains(&c.0) && (c.1 == 1 || c.1 == 2) && c.3 == class.name())
+            .flat_map(|(_, v)| v.iter().copied())
+            .collect();
         out.push((key("class_mean", &main_label, 0, f64::NAN, class.name(), ""), mean(&v)));
-        let top = cases.iter().filter(|(c, _)| main.contains(&c.0) && c.1 == 1 && c.3 == class.name()).map(|(_, v)| mean(v)).fold(f64::NEG_INFINITY, f64::max);
+        let top = cases
+            .iter()
+            .filter(|(c, _)| main.contains(&c.0) && c.1 == 1 && c.3 == class.name())
+            .map(|(_, v)| mean(v))
+            .fold(f64::NEG_INFINITY, f64::max);
         out.push((key("largest_case_mean", &main_label, 1, f64::NAN, class.name(), ""), top));
     }
     let main_cases: Vec<&Vec<f64>> = cases.iter().filter(|(c, _)| main.contains(&c.0)).map(|(_, v)| v).collect();
-    let below = main_cases.iter().filter(|v| {
-        let (m, sd) = crate::stats::dist::moments(v);
-        sd / (v.len() as f64).sqrt() / m < 0.10
-    }).count();
+    let below = main_cases
+        .iter()
+        .filter(|v| {
+            let (m, sd) = crate::stats::dist::moments(v);
+            sd / (v.len() as f64).sqrt() / m < 0.10
+        })
+        .count();
     out.push((key("cov_fraction", &main_label, 0, f64::NAN, "", ""), below as f64 / main_cases.len().max(1) as f64));
     out
 }
@@ -148,18 +173,37 @@ impl Bootstrapped {
         let rows = data.rows();
         let base = statistics(plan, data, &identity(&rows));
         let n = plan.statistics.bootstrap_resamples;
-        let draws: Vec<Vec<f64>> = (0..n).into_par_iter().map(|k| {
-            let mut r = crate::rng::stream(plan.seed, STREAM, &format!("bootstrap resample {k}"));
-            statistics(plan, data, &resample(&rows, &mut r)).into_iter().map(|(_, v)| v).collect()
-        }).collect();
+        let draws: Vec<Vec<f64>> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                let mut r = crate::rng::stream(plan.seed, STREAM, &format!("bootstrap resample {k}"));
+                statistics(plan, data, &resample(&rows, &mut r)).into_iter().map(|(_, v)| v).collect()
+            })
+            .collect();
         let (keys, estimate): (Vec<Key>, Vec<f64>) = base.into_iter().unzip();
         let iv = intervals(&draws, &estimate, plan.statistics.bootstrap_level);
-        Bootstrapped { keys, estimate, lo: iv.iter().map(|i| i.0).collect(), hi: iv.iter().map(|i| i.1).collect(), resamples: n, level: plan.statistics.bootstrap_level }
+        Bootstrapped {
+            keys,
+            estimate,
+            lo: iv.iter().map(|i| i.0).collect(),
+            hi: iv.iter().map(|i| i.1).collect(),
+            resamples: n,
+            level: plan.statistics.bootstrap_level,
+        }
     }
 
     /// The entry of a statistic.
     pub fn get(&self, statistic: &str, bridges: &str, load_case: i64, road_class: &str, distribution: &str) -> Option<(f64, f64, f64)> {
-        self.keys.iter().position(|k| k.statistic == statistic && k.bridges == bridges && k.load_case == load_case && k.road_class == road_class && k.distribution == distribution).map(|i| (self.estimate[i], self.lo[i], self.hi[i]))
+        self.keys
+            .iter()
+            .position(|k| {
+                k.statistic == statistic
+                    && k.bridges == bridges
+                    && k.load_case == load_case
+                    && k.road_class == road_class
+                    && k.distribution == distribution
+            })
+            .map(|i| (self.estimate[i], self.lo[i], self.hi[i]))
     }
 
     pub fn table(&self) -> Table {

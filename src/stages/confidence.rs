@@ -7,11 +7,11 @@ use serde::Serialize;
 
 use super::distribution::{groups, sample};
 use crate::codes::{aashto_standard, aashto_standard_capped, proposed, AASHTO_LRFD};
-use crate::plan::{ConfidencePlan, Design, Plan};
 use crate::engine::{Column, Ctx, Output, Stage, StageError, Table};
-use crate::study::Spans;
+use crate::plan::{ConfidencePlan, Design, Plan};
 use crate::road::RoadClass;
 use crate::stats::{Dist, Family};
+use crate::study::Spans;
 
 pub const ID: &str = "confidence";
 
@@ -38,7 +38,6 @@ impl Stage for Confidence {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["impact", "distribution"];
 
-
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let fits = ctx.table("distribution", "gumbel_fits")?;
         let ims = ctx.table("impact", "impact_factors")?;
@@ -46,7 +45,11 @@ impl Stage for Confidence {
         let span = |id: u32| plan.spans.get(id);
         let (fb, fl, fc, fu, fbeta) = (fits.strs("bridges")?, fits.i64s("load_case")?, fits.strs("road_class")?, fits.f64s("u")?, fits.f64s("beta")?);
         let gumbel = |name: &str, lc: u8, class: RoadClass| {
-            (0..fits.height()).find(|&i| fb[i] == name && fl[i] == lc as i64 && fc[i] == class.name()).map(|i| Dist { family: Family::ExtremeI, a: fu[i], b: fbeta[i] })
+            (0..fits.height()).find(|&i| fb[i] == name && fl[i] == lc as i64 && fc[i] == class.name()).map(|i| Dist {
+                family: Family::ExtremeI,
+                a: fu[i],
+                b: fbeta[i],
+            })
         };
         // Table 5.
         let mut c: (Vec<String>, Vec<String>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) = Default::default();
@@ -54,7 +57,8 @@ impl Stage for Confidence {
             let l = ids.iter().map(|&b| span(b)).fold(f64::INFINITY, f64::min);
             for &class in &classes {
                 let im = proposed(l, plan.confidence.rsi[&class]);
-                let level = |lc: u8| if plan.design.load_cases.contains(&lc) { gumbel(&name, lc, class).map_or(f64::NAN, |d| d.cdf(im)) } else { f64::NAN };
+                let level =
+                    |lc: u8| if plan.design.load_cases.contains(&lc) { gumbel(&name, lc, class).map_or(f64::NAN, |d| d.cdf(im)) } else { f64::NAN };
                 let (a, b) = (level(1), level(2));
                 let both: Vec<f64> = [a, b].into_iter().filter(|v| !v.is_nan()).collect();
                 c.0.push(name.clone());
@@ -107,7 +111,10 @@ impl Stage for Confidence {
             .with("aashto_standard", Column::F64(ids.iter().map(|b| aashto_standard(span(*b))).collect()))
             .with("aashto_standard_capped", Column::F64(ids.iter().map(|b| aashto_standard_capped(span(*b))).collect()));
         for &class in &classes {
-            codes = codes.with(&format!("proposed_{}", class.name()), Column::F64(ids.iter().map(|b| proposed(span(*b), plan.confidence.rsi[&class])).collect()));
+            codes = codes.with(
+                &format!("proposed_{}", class.name()),
+                Column::F64(ids.iter().map(|b| proposed(span(*b), plan.confidence.rsi[&class])).collect()),
+            );
         }
         Ok(vec![
             Output::table("confidence", &conf, Some("confidence.parquet"))?,

@@ -6,11 +6,11 @@
 use serde::Serialize;
 
 use crate::codes::table5_groups;
-use crate::plan::{Design, Plan, StatisticsPlan};
 use crate::engine::{Column, Ctx, Output, Stage, StageError, Table};
-use crate::study::Spans;
+use crate::plan::{Design, Plan, StatisticsPlan};
 use crate::road::RoadClass;
 use crate::stats::{chi_square, fit, Family};
+use crate::study::Spans;
 
 pub const ID: &str = "distribution";
 
@@ -43,7 +43,9 @@ pub fn label(ids: &[u32]) -> String {
 
 /// A family fitted to `x` and its chi-square test (Eq. 9), as the statistics plan says.
 pub fn chi_square_of(x: &[f64], family: Family, st: &crate::plan::StatisticsPlan) -> Result<(crate::stats::ChiSquare, crate::stats::Dist), String> {
-    fit(family, st.fit, x).map_err(|e| e.to_string()).and_then(|d| chi_square(x, &d, st.intervals, st.interval_scheme, st.level, st.min_expected).map_err(|e| e.to_string()).map(|c| (c, d)))
+    fit(family, st.fit, x)
+        .map_err(|e| e.to_string())
+        .and_then(|d| chi_square(x, &d, st.intervals, st.interval_scheme, st.level, st.min_expected).map_err(|e| e.to_string()).map(|c| (c, d)))
 }
 
 /// Impact factors of the given bridges, load case and class.
@@ -63,7 +65,6 @@ impl Stage for Distribution {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["impact"];
 
-
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let st = &plan.statistics;
         let t = ctx.table("impact", "impact_factors")?;
@@ -73,7 +74,10 @@ impl Stage for Distribution {
             for &class in &classes {
                 let x = sample(&t, &plan.design.main_bridges, lc, class)?;
                 if x.is_empty() {
-                    return Err(StageError::failed(format!("no impact factors for load case {lc}, class {}: is it in design.road_classes and did every main bridge run?", class.name())));
+                    return Err(StageError::failed(format!(
+                        "no impact factors for load case {lc}, class {}: is it in design.road_classes and did every main bridge run?",
+                        class.name()
+                    )));
                 }
                 let nonpositive = x.iter().filter(|v| **v <= 0.0).count() as i64;
                 for family in Family::ALL {
@@ -108,7 +112,8 @@ impl Stage for Distribution {
             for &lc in &plan.design.load_cases {
                 for &class in &classes {
                     let x = sample(&t, &ids, lc, class)?;
-                    let d = fit(Family::ExtremeI, st.fit, &x).map_err(|e| StageError::failed(format!("Extreme-I fit, bridges {name}, load case {lc}, {}: {e}", class.name())))?;
+                    let d = fit(Family::ExtremeI, st.fit, &x)
+                        .map_err(|e| StageError::failed(format!("Extreme-I fit, bridges {name}, load case {lc}, {}: {e}", class.name())))?;
                     g.0.push(name.clone());
                     g.1.push(lc as i64);
                     g.2.push(class.name().into());

@@ -6,12 +6,12 @@ use serde::Serialize;
 
 use super::report::FIGURES;
 use crate::codes::{aashto_standard, AASHTO_LRFD};
-use crate::plan::{Design, FiguresPlan, Plan, StatisticsPlan};
 use crate::engine::{Ctx, Output, Publish, Stage, StageError, Table};
-use crate::study::Spans;
+use crate::plan::{Design, FiguresPlan, Plan, StatisticsPlan};
 use crate::plot::{self, Bars, Chart, Series, COLORS};
 use crate::road::RoadClass;
 use crate::stats::{Dist, Family};
+use crate::study::Spans;
 
 pub const ID: &str = "figures";
 
@@ -33,7 +33,13 @@ pub struct Params {
 
 impl Params {
     pub fn of(plan: &Plan) -> Params {
-        Params { figures: plan.figures.clone(), design: plan.design.clone(), statistics: plan.statistics.clone(), history_case: plan.coupled.history_case.clone(), spans: crate::stages::spans(plan) }
+        Params {
+            figures: plan.figures.clone(),
+            design: plan.design.clone(),
+            statistics: plan.statistics.clone(),
+            history_case: plan.coupled.history_case.clone(),
+            spans: crate::stages::spans(plan),
+        }
     }
 }
 
@@ -52,7 +58,13 @@ pub fn fig_static(stat: &Table, lc: u8, bridges: &[u32]) -> Result<Chart, StageE
             Series::line(&format!("bridge {id}"), pts, COLORS[k % COLORS.len()]).with_markers()
         })
         .collect();
-    Ok(Chart { title: format!("Fig. {}: maximum static mid-span deflection, Load Case {}", if lc == 1 { 6 } else { 9 }, if lc == 1 { "I" } else { "II" }), x_label: "girder".into(), y_label: "deflection (mm)".into(), series, ..Default::default() })
+    Ok(Chart {
+        title: format!("Fig. {}: maximum static mid-span deflection, Load Case {}", if lc == 1 { 6 } else { 9 }, if lc == 1 { "I" } else { "II" }),
+        x_label: "girder".into(),
+        y_label: "deflection (mm)".into(),
+        series,
+        ..Default::default()
+    })
 }
 
 /// Figs. 7 and 10: mean IM against speed, one panel per bridge, one line per class, with
@@ -71,14 +83,23 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
                 .iter()
                 .enumerate()
                 .map(|(k, class)| {
-                    let pts = (0..means.height()).filter(|&i| b[i] == id as i64 && l[i] == lc as i64 && c[i] == class.name()).map(|i| (s[i], m[i])).collect();
+                    let pts = (0..means.height())
+                        .filter(|&i| b[i] == id as i64 && l[i] == lc as i64 && c[i] == class.name())
+                        .map(|i| (s[i], m[i]))
+                        .collect();
                     Series::line(&class_label(class.name()), pts, COLORS[k % COLORS.len()]).with_markers()
                 })
                 .collect();
             let span = plan.spans.get(id);
             series.push(Series::line("AASHTO LRFD", vec![(s0, AASHTO_LRFD), (s1, AASHTO_LRFD)], COLORS[6]).dashed());
             series.push(Series::line("AASHTO Eq. (10)", vec![(s0, aashto_standard(span)), (s1, aashto_standard(span))], COLORS[7]).dashed());
-            Chart { title: format!("Fig. {fig}: bridge {id} ({span} m), Load Case {}", if lc == 1 { "I" } else { "II" }), x_label: "speed (km/h)".into(), y_label: "mean impact factor".into(), series, ..Default::default() }
+            Chart {
+                title: format!("Fig. {fig}: bridge {id} ({span} m), Load Case {}", if lc == 1 { "I" } else { "II" }),
+                x_label: "speed (km/h)".into(),
+                y_label: "mean impact factor".into(),
+                series,
+                ..Default::default()
+            }
         })
         .collect())
 }
@@ -128,23 +149,47 @@ pub fn fig_parameters(plan: &Params, ims: &Table) -> Result<Vec<Chart>, StageErr
     let main = |i: usize| plan.design.main_bridges.contains(&(b[i] as u32));
     let mean = |f: &dyn Fn(usize) -> bool| {
         let v: Vec<f64> = (0..ims.height()).filter(|&i| main(i) && f(i)).map(|i| im[i]).collect();
-        if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
     };
     let lcs = &plan.design.load_cases;
     let spans: Vec<(u32, f64)> = plan.design.main_bridges.iter().map(|&id| (id, plan.spans.get(id))).collect();
     let classes = rough(plan);
-    let per_lc = |f: &dyn Fn(u8) -> Vec<(f64, f64)>| lcs.iter().enumerate().map(|(k, &lc)| Series::line(&format!("Load Case {}", if lc == 1 { "I" } else { "II" }), f(lc), COLORS[k]).with_markers()).collect::<Vec<_>>();
+    let per_lc = |f: &dyn Fn(u8) -> Vec<(f64, f64)>| {
+        lcs.iter()
+            .enumerate()
+            .map(|(k, &lc)| Series::line(&format!("Load Case {}", if lc == 1 { "I" } else { "II" }), f(lc), COLORS[k]).with_markers())
+            .collect::<Vec<_>>()
+    };
     let mut a = per_lc(&|lc| spans.iter().map(|&(id, sp)| (sp, mean(&|i| b[i] == id as i64 && l[i] == lc as i64))).collect());
     let (l0, l1) = (spans.iter().map(|s| s.1).fold(f64::INFINITY, f64::min), spans.iter().map(|s| s.1).fold(0.0, f64::max));
     a.push(Series::line("AASHTO LRFD", vec![(l0, AASHTO_LRFD), (l1, AASHTO_LRFD)], COLORS[6]).dashed());
-    a.push(Series::line("AASHTO Eq. (10)", (0..=20).map(|k| l0 + (l1 - l0) * k as f64 / 20.0).map(|x| (x, aashto_standard(x))).collect(), COLORS[7]).dashed());
+    a.push(
+        Series::line("AASHTO Eq. (10)", (0..=20).map(|k| l0 + (l1 - l0) * k as f64 / 20.0).map(|x| (x, aashto_standard(x))).collect(), COLORS[7])
+            .dashed(),
+    );
     let speeds = &plan.design.speeds_kmh;
     let bs = per_lc(&|lc| speeds.iter().map(|&v| (v, mean(&|i| s[i] == v && l[i] == lc as i64))).collect());
     let mut cs = per_lc(&|lc| classes.iter().enumerate().map(|(k, cl)| (k as f64, mean(&|i| c[i] == cl.name() && l[i] == lc as i64))).collect());
     cs.push(Series::line("AASHTO LRFD", vec![(0.0, AASHTO_LRFD), ((classes.len().max(1) - 1) as f64, AASHTO_LRFD)], COLORS[6]).dashed());
     Ok(vec![
-        Chart { title: "Fig. 12(a): mean IM against span".into(), x_label: "span (m)".into(), y_label: "mean impact factor".into(), series: a, ..Default::default() },
-        Chart { title: "Fig. 12(b): mean IM against speed".into(), x_label: "speed (km/h)".into(), y_label: "mean impact factor".into(), series: bs, ..Default::default() },
+        Chart {
+            title: "Fig. 12(a): mean IM against span".into(),
+            x_label: "span (m)".into(),
+            y_label: "mean impact factor".into(),
+            series: a,
+            ..Default::default()
+        },
+        Chart {
+            title: "Fig. 12(b): mean IM against speed".into(),
+            x_label: "speed (km/h)".into(),
+            y_label: "mean impact factor".into(),
+            series: bs,
+            ..Default::default()
+        },
         Chart {
             title: "Fig. 12(c): mean IM against road class".into(),
             x_label: "road surface condition".into(),
@@ -177,8 +222,15 @@ pub fn fig_modes(deck: &Table, modes: &Table, bridge: u32, shown: usize) -> Resu
                 cells.push((x[at(i, j)], x[at(i + 1, j)], y[at(i, j)], y[at(i, j + 1)], v));
             }
         }
-        let info = (0..modes.height()).find(|&i| mb[i] == bridge as i64 && mm[i] == m).map_or(String::new(), |i| format!(": {:.2} Hz, {}", mf[i], mk[i]));
-        out.push(Chart { title: format!("Bridge {bridge}, mode {m}{info}"), x_label: "x along the span (m)".into(), y_label: "y across (m)".into(), cells, ..Default::default() });
+        let info =
+            (0..modes.height()).find(|&i| mb[i] == bridge as i64 && mm[i] == m).map_or(String::new(), |i| format!(": {:.2} Hz, {}", mf[i], mk[i]));
+        out.push(Chart {
+            title: format!("Bridge {bridge}, mode {m}{info}"),
+            x_label: "x along the span (m)".into(),
+            y_label: "y across (m)".into(),
+            cells,
+            ..Default::default()
+        });
     }
     Ok(out)
 }
@@ -192,8 +244,24 @@ pub fn fig_profiles(sample: &Table) -> Result<Chart, StageError> {
             names.push(v.clone());
         }
     }
-    let series = names.iter().enumerate().map(|(k, n)| Series::line(&class_label(n), (0..sample.height()).filter(|&i| &c[i] == n && r[i] == 1).map(|i| (x[i], z[i] * 1e3)).collect(), COLORS[k % COLORS.len()])).collect();
-    Ok(Chart { title: "Road profiles, one per class (Eqs. 3-4)".into(), x_label: "x (m), bridge from 0".into(), y_label: "elevation (mm)".into(), series, ..Default::default() })
+    let series = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| {
+            Series::line(
+                &class_label(n),
+                (0..sample.height()).filter(|&i| &c[i] == n && r[i] == 1).map(|i| (x[i], z[i] * 1e3)).collect(),
+                COLORS[k % COLORS.len()],
+            )
+        })
+        .collect();
+    Ok(Chart {
+        title: "Road profiles, one per class (Eqs. 3-4)".into(),
+        x_label: "x (m), bridge from 0".into(),
+        y_label: "elevation (mm)".into(),
+        series,
+        ..Default::default()
+    })
 }
 
 /// One crossing: dynamic and static mid-span deflection of the girder with the largest static one.
@@ -235,7 +303,6 @@ impl Stage for Figures {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "profiles", "coupled", "impact", "distribution", "confidence"];
 
-
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let stat = ctx.table("impact", "static")?;
         let means = ctx.table("impact", "im_means")?;
@@ -253,7 +320,10 @@ impl Stage for Figures {
         }
         put("fig12", png(&fig_parameters(plan, &ims)?, 3, (560, 420))?);
         let b = plan.figures.mode_shapes_bridge;
-        put("mode_shapes", png(&fig_modes(&ctx.table("modes", &format!("deck_b{b}"))?, &ctx.table("modes", "modes")?, b, plan.figures.modes_shown)?, 2, (640, 330))?);
+        put(
+            "mode_shapes",
+            png(&fig_modes(&ctx.table("modes", &format!("deck_b{b}"))?, &ctx.table("modes", "modes")?, b, plan.figures.modes_shown)?, 2, (640, 330))?,
+        );
         put("profiles_", png(&[fig_profiles(&ctx.table("profiles", "sample")?)?], 1, (1000, 450))?);
         put("crossing_", png(&[fig_crossing(&ctx.table("coupled", "history")?, &plan.history_case)?], 1, (1000, 450))?);
         Ok(out)
@@ -282,7 +352,13 @@ mod tests {
                 }
             }
         }
-        Table::new().with("bridge", Column::I64(b)).with("load_case", Column::I64(l)).with("speed_kmh", Column::F64(s)).with("road_class", Column::Str(c)).with("replicate", Column::I64(r)).with("im", Column::F64(im))
+        Table::new()
+            .with("bridge", Column::I64(b))
+            .with("load_case", Column::I64(l))
+            .with("speed_kmh", Column::F64(s))
+            .with("road_class", Column::Str(c))
+            .with("replicate", Column::I64(r))
+            .with("im", Column::F64(im))
     }
 
     #[test]

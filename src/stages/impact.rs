@@ -7,8 +7,8 @@
 
 use std::collections::BTreeMap;
 
-use crate::plan::Plan;
 use crate::engine::{Artifact, Column, Ctx, Output, Stage, StageError, Table};
+use crate::plan::Plan;
 
 pub const ID: &str = "impact";
 
@@ -34,7 +34,8 @@ impl Stage for Impact {
 
     fn run(&self, _params: &(), ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let t = ctx.table("coupled", "coupled")?;
-        let (bridge, lc, speed, class, rep, girder) = (t.i64s("bridge")?, t.i64s("load_case")?, t.f64s("speed_kmh")?, t.strs("road_class")?, t.i64s("replicate")?, t.i64s("girder")?);
+        let (bridge, lc, speed, class, rep, girder) =
+            (t.i64s("bridge")?, t.i64s("load_case")?, t.f64s("speed_kmh")?, t.strs("road_class")?, t.i64s("replicate")?, t.i64s("girder")?);
         let (rd, rs) = (t.f64s("rd_m")?, t.f64s("rs_m")?);
         // Static deflection per (bridge, load case, girder): the same in every case.
         let mut stat: BTreeMap<(i64, i64, i64), f64> = BTreeMap::new();
@@ -80,11 +81,21 @@ impl Stage for Impact {
     fn summary(&self, outputs: &[Artifact]) -> Vec<String> {
         let Some(a) = outputs.iter().find(|a| a.record.name == "static") else { return Vec::new() };
         let Ok(t) = Table::from_parquet(&a.bytes) else { return Vec::new() };
-        let (Ok(b), Ok(l), Ok(g), Ok(gov), Ok(p)) = (t.i64s("bridge"), t.i64s("load_case"), t.i64s("girder"), t.bools("governing"), t.i64s("paper_girder")) else { return Vec::new() };
+        let (Ok(b), Ok(l), Ok(g), Ok(gov), Ok(p)) =
+            (t.i64s("bridge"), t.i64s("load_case"), t.i64s("girder"), t.bools("governing"), t.i64s("paper_girder"))
+        else {
+            return Vec::new();
+        };
         (0..t.height())
             .filter(|&i| gov[i])
             .map(|i| {
-                let paper = if p[i] == 0 { "the paper does not say".to_string() } else if p[i] == g[i] { format!("paper: {} (agrees)", p[i]) } else { format!("paper: {} (DIFFERS)", p[i]) };
+                let paper = if p[i] == 0 {
+                    "the paper does not say".to_string()
+                } else if p[i] == g[i] {
+                    format!("paper: {} (agrees)", p[i])
+                } else {
+                    format!("paper: {} (DIFFERS)", p[i])
+                };
                 format!("bridge {}, load case {}: governing girder {} ({paper})", b[i], l[i], g[i])
             })
             .collect()
@@ -112,8 +123,16 @@ fn means(t: &Table) -> Result<Table, StageError> {
         .with("mean", Column::F64(groups.iter().map(|g| stat(&g.1).0).collect()))
         .with("sd", Column::F64(groups.iter().map(|g| stat(&g.1).1).collect()))
         .with("count", Column::I64(groups.iter().map(|g| g.1.len() as i64).collect()))
-        .with("cov_of_mean", Column::F64(groups.iter().map(|g| {
-            let (m, sd) = stat(&g.1);
-            sd / (g.1.len() as f64).sqrt() / m
-        }).collect())))
+        .with(
+            "cov_of_mean",
+            Column::F64(
+                groups
+                    .iter()
+                    .map(|g| {
+                        let (m, sd) = stat(&g.1);
+                        sd / (g.1.len() as f64).sqrt() / m
+                    })
+                    .collect(),
+            ),
+        ))
 }

@@ -20,8 +20,8 @@ pub mod impact;
 pub mod paper;
 pub mod report;
 
-use crate::plan::{Bridge, Plan};
 use crate::engine::{wire, Pipeline};
+use crate::plan::{Bridge, Plan};
 use crate::study::{Settings, Spans};
 
 /// The study's pipeline, in dependency order.
@@ -60,7 +60,12 @@ pub fn profiles_params(plan: &Plan) -> stage_profiles::Params {
 
 /// What `coupled` reads: the design, the truck, the run settings, and the crossing kept whole.
 pub fn coupled_params(plan: &Plan) -> stage_coupled::Params {
-    stage_coupled::Params { design: plan.design.clone(), truck: plan.vehicle.truck.clone(), settings: settings(plan), history_case: plan.coupled.history_case.clone() }
+    stage_coupled::Params {
+        design: plan.design.clone(),
+        truck: plan.vehicle.truck.clone(),
+        settings: settings(plan),
+        history_case: plan.coupled.history_case.clone(),
+    }
 }
 
 /// The crossings' run settings of a plan.
@@ -82,7 +87,11 @@ mod tests {
     fn a_profile_does_not_depend_on_the_other_cases() {
         let text = include_str!("../../pipeline.toml");
         let full = Plan::parse(text, std::path::Path::new("a.toml")).unwrap();
-        let small = Plan::parse(&text.replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", "speeds_kmh = [60]").replace("replicates = 20", "replicates = 3"), std::path::Path::new("b.toml")).unwrap();
+        let small = Plan::parse(
+            &text.replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", "speeds_kmh = [60]").replace("replicates = 20", "replicates = 3"),
+            std::path::Path::new("b.toml"),
+        )
+        .unwrap();
         let pick = |plan: &Plan| {
             let p = profiles_params(plan);
             let c = cells(&plan.design).into_iter().find(|c| c.id() == "b2-lc1-v60-poor-r3").unwrap();

@@ -21,8 +21,8 @@ use super::bootstrap::{Bootstrapped, Data};
 use super::distribution::{groups, label};
 use super::paper::published;
 use crate::codes::proposed;
-use crate::plan::Plan;
 use crate::engine::{Column, Ctx, Output, Publish, Stage, StageError, Table};
+use crate::plan::Plan;
 
 pub const ID: &str = "report";
 
@@ -81,7 +81,7 @@ fn on_bound(above: bool, bound: f64, ours: f64, lo: f64, hi: f64) -> &'static st
 /// The road classes in the column order of the paper's Tables 3-5 (very poor first).
 pub const CLASSES: [&str; 5] = ["very_poor", "poor", "average", "good", "very_good"];
 
-fn find<'a>(t: &'a Table, keys: &[(&str, &str)]) -> Option<usize> {
+fn find(t: &Table, keys: &[(&str, &str)]) -> Option<usize> {
     (0..t.height()).find(|&i| keys.iter().all(|(c, v)| t.column(c).map(|col| col.cell(i) == *v).unwrap_or(false)))
 }
 
@@ -97,11 +97,28 @@ fn same(what: &str, stage: f64, identity: f64) -> Result<(), StageError> {
 
 /// Every check of the run against the paper.
 #[allow(clippy::too_many_arguments)]
-pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, exc: &Table, fits: &Table, boot: &Bootstrapped) -> Result<Vec<Check>, StageError> {
+pub fn checks(
+    plan: &Plan,
+    f1: &Table,
+    stat: &Table,
+    chi: &Table,
+    conf: &Table,
+    exc: &Table,
+    fits: &Table,
+    boot: &Bootstrapped,
+) -> Result<Vec<Check>, StageError> {
     let p = published();
     let mut out = Vec::new();
     let point = |v: f64| (v, v);
-    let mut add = |name: String, source: &str, kind: &'static str, paper: f64, ours: f64, (lo, hi): (f64, f64), (distance, unit): (f64, &'static str), rule: String, verdict: &'static str| {
+    let mut add = |name: String,
+                   source: &str,
+                   kind: &'static str,
+                   paper: f64,
+                   ours: f64,
+                   (lo, hi): (f64, f64),
+                   (distance, unit): (f64, &'static str),
+                   rule: String,
+                   verdict: &'static str| {
         out.push(Check { name, source: source.into(), kind, paper, ours, lo, hi, distance, unit, rule, verdict, required: false })
     };
     let formula = |ok: bool| if ok { "pass" } else { "FAIL" };
@@ -111,26 +128,77 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, 
             let rsi = plan.confidence.rsi.get(&crate::road::RoadClass::from_name(c).expect("known")).copied().unwrap_or(f64::NAN);
             let ours = proposed(span, rsi);
             let paper = p.table5[key][c];
-            add(format!("Eq. 11 proposed IM, bridges {group}, {c}"), "Table 5, p. 29", FORMULA, paper, ours, point(ours), (ours - paper, "difference"), "equal to 2 decimals".into(), formula(((ours * 100.0).round() / 100.0 - paper).abs() < 1e-9));
+            add(
+                format!("Eq. 11 proposed IM, bridges {group}, {c}"),
+                "Table 5, p. 29",
+                FORMULA,
+                paper,
+                ours,
+                point(ours),
+                (ours - paper, "difference"),
+                "equal to 2 decimals".into(),
+                formula(((ours * 100.0).round() / 100.0 - paper).abs() < 1e-9),
+            );
         }
     }
     // The nominal threshold: the configured intervals, before any merging.
     let thr = crate::stats::chisq::threshold(plan.statistics.level, plan.statistics.intervals.saturating_sub(3).max(1));
-    add("chi-square threshold".into(), "Section 5.1, p. 25", FORMULA, p.threshold.chi2, thr, point(thr), (thr - p.threshold.chi2, "difference"), "equal to 2 decimals".into(), formula(((thr * 100.0).round() / 100.0 - p.threshold.chi2).abs() < 1e-9));
+    add(
+        "chi-square threshold".into(),
+        "Section 5.1, p. 25",
+        FORMULA,
+        p.threshold.chi2,
+        thr,
+        point(thr),
+        (thr - p.threshold.chi2, "difference"),
+        "equal to 2 decimals".into(),
+        formula(((thr * 100.0).round() / 100.0 - p.threshold.chi2).abs() < 1e-9),
+    );
     // Calibration: shown, never counted.
     let (fb, fcal, fmod) = (f1.i64s("bridge")?, f1.f64s("f1_calibrated_hz")?, f1.f64s("f1_model_hz")?);
     for (i, b) in fb.iter().enumerate() {
         if let Some(paper) = p.table1.f1_hz.get(&b.to_string()) {
-            add(format!("f1 of bridge {b} after calibration"), "Table 1, p. 22", CALIBRATION, *paper, fcal[i], point(fcal[i]), (fcal[i] / paper, "ratio"), "equal by construction (the calibration's target)".into(), "shown");
-            add(format!("f1 of bridge {b}, uncalibrated model"), "Table 1, p. 22", CALIBRATION, *paper, fmod[i], point(fmod[i]), (fmod[i] / paper, "ratio"), "the gap the calibration closes".into(), "shown");
+            add(
+                format!("f1 of bridge {b} after calibration"),
+                "Table 1, p. 22",
+                CALIBRATION,
+                *paper,
+                fcal[i],
+                point(fcal[i]),
+                (fcal[i] / paper, "ratio"),
+                "equal by construction (the calibration's target)".into(),
+                "shown",
+            );
+            add(
+                format!("f1 of bridge {b}, uncalibrated model"),
+                "Table 1, p. 22",
+                CALIBRATION,
+                *paper,
+                fmod[i],
+                point(fmod[i]),
+                (fmod[i] / paper, "ratio"),
+                "the gap the calibration closes".into(),
+                "shown",
+            );
         }
     }
     // Reproduction: governing girders (static: no replicate scatter).
-    let (sb, sl, sg, sgov, sp) = (stat.i64s("bridge")?, stat.i64s("load_case")?, stat.i64s("girder")?, stat.bools("governing")?, stat.i64s("paper_girder")?);
+    let (sb, sl, sg, sgov, sp) =
+        (stat.i64s("bridge")?, stat.i64s("load_case")?, stat.i64s("girder")?, stat.bools("governing")?, stat.i64s("paper_girder")?);
     for i in 0..stat.height() {
         if sgov[i] && sp[i] > 0 {
             let g = sg[i] as f64;
-            add(format!("governing girder, bridge {}, load case {}", sb[i], sl[i]), "Section 5.1-5.2, Figs. 6 and 9", REPRODUCTION, sp[i] as f64, g, point(g), (g - sp[i] as f64, "girders"), "the same girder (static: no interval)".into(), on_value(sp[i] as f64, g, g, false));
+            add(
+                format!("governing girder, bridge {}, load case {}", sb[i], sl[i]),
+                "Section 5.1-5.2, Figs. 6 and 9",
+                REPRODUCTION,
+                sp[i] as f64,
+                g,
+                point(g),
+                (g - sp[i] as f64, "girders"),
+                "the same girder (static: no interval)".into(),
+                on_value(sp[i] as f64, g, g, false),
+            );
         }
     }
     let main = label(&plan.design.main_bridges);
@@ -147,7 +215,17 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, 
                     let (est, lo, hi) = boot.get("chi2", &main, lc, c, dist).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
                     same(&name, ours, est)?;
                     let verdict = on_value(paper, lo, hi, (paper < p.threshold.chi2) == (ours < own));
-                    add(name, src, REPRODUCTION, paper, ours, (lo, hi), (ours / paper, "ratio"), format!("paper inside our interval; else the same pass/fail (ours against {own:.2})"), verdict);
+                    add(
+                        name,
+                        src,
+                        REPRODUCTION,
+                        paper,
+                        ours,
+                        (lo, hi),
+                        (ours / paper, "ratio"),
+                        format!("paper inside our interval; else the same pass/fail (ours against {own:.2})"),
+                        verdict,
+                    );
                 }
             }
         }
@@ -161,7 +239,17 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, 
                 let name = format!("confidence of the proposed IM, bridges {group}, {c}");
                 let (est, lo, hi) = boot.get("confidence", group, 0, c, "extreme-i").unwrap_or((f64::NAN, f64::NAN, f64::NAN));
                 same(&name, ours, est)?;
-                add(name, "Table 5, p. 29", REPRODUCTION, paper, ours, (lo, hi), pp(ours, paper), "paper inside our interval; else both at least 94 %".into(), on_value(paper, lo, hi, (paper >= 0.94) == (ours >= 0.94)));
+                add(
+                    name,
+                    "Table 5, p. 29",
+                    REPRODUCTION,
+                    paper,
+                    ours,
+                    (lo, hi),
+                    pp(ours, paper),
+                    "paper inside our interval; else both at least 94 %".into(),
+                    on_value(paper, lo, hi, (paper >= 0.94) == (ours >= 0.94)),
+                );
             }
         }
     }
@@ -175,18 +263,39 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, 
                 let name = format!("exceedances of the proposed IM, bridge {b}, {c} (of {n})");
                 let (est, lo, hi) = boot.get("exceedances", &b.to_string(), 1, c, "").unwrap_or((f64::NAN, f64::NAN, f64::NAN));
                 same(&name, ours, est)?;
-                add(name, "Table 6, p. 30", REPRODUCTION, paper, ours, (lo, hi), (ours - paper, "count"), "paper inside our interval; else both at most 1".into(), on_value(paper, lo, hi, (paper <= 1.0) == (ours <= 1.0)));
+                add(
+                    name,
+                    "Table 6, p. 30",
+                    REPRODUCTION,
+                    paper,
+                    ours,
+                    (lo, hi),
+                    (ours - paper, "count"),
+                    "paper inside our interval; else both at most 1".into(),
+                    on_value(paper, lo, hi, (paper <= 1.0) == (ours <= 1.0)),
+                );
             }
         }
     }
     // Reproduction: the group tests of Section 6 (Extreme-I, Bridge 1 alone, Bridges 2-5 pooled).
     {
-        let (gb, gl, gc, gchi, gthr) = (fits.strs("bridges")?, fits.i64s("load_case")?, fits.strs("road_class")?, fits.f64s("chi2")?, fits.f64s("threshold")?);
+        let (gb, gl, gc, gchi, gthr) =
+            (fits.strs("bridges")?, fits.i64s("load_case")?, fits.strs("road_class")?, fits.f64s("chi2")?, fits.f64s("threshold")?);
         for i in 0..fits.height() {
             let name = format!("chi-square, extreme-i, bridges {}, load case {}, {}", gb[i], gl[i], gc[i]);
             let (est, lo, hi) = boot.get("chi2_group", &gb[i], gl[i], &gc[i], "extreme-i").unwrap_or((f64::NAN, f64::NAN, f64::NAN));
             same(&name, gchi[i], est)?;
-            add(name, "Section 6, p. 27 (passes, no value given)", REPRODUCTION, gthr[i], gchi[i], (lo, hi), (gchi[i] / gthr[i], "ratio to the threshold"), format!("the paper: passes; ours below {:.2} (whole interval: agrees)", gthr[i]), on_bound(false, gthr[i], gchi[i], lo, hi));
+            add(
+                name,
+                "Section 6, p. 27 (passes, no value given)",
+                REPRODUCTION,
+                gthr[i],
+                gchi[i],
+                (lo, hi),
+                (gchi[i] / gthr[i], "ratio to the threshold"),
+                format!("the paper: passes; ours below {:.2} (whole interval: agrees)", gthr[i]),
+                on_bound(false, gthr[i], gchi[i], lo, hi),
+            );
         }
     }
     // Reproduction: the statements of Sections 5.1 and 6.
@@ -197,18 +306,48 @@ pub fn checks(plan: &Plan, f1: &Table, stat: &Table, chi: &Table, conf: &Table, 
     for (class, above, bound) in [("very_poor", true, s.lc1_mean_very_poor_above), ("very_good", false, s.lc1_mean_very_good_below)] {
         if let Some((ours, lo, hi)) = boot.get("largest_case_mean", &main, 1, class, "") {
             let side = if above { "above" } else { "below" };
-            add(format!("largest case-mean IM, load case I, {} , {side}", class.replace('_', " ")).replace(" ,", ","), "Section 5.1, p. 24 (Fig. 7)", REPRODUCTION, bound, ours, (lo, hi), ratio(ours, bound), format!("ours {side} the paper's bound"), on_bound(above, bound, ours, lo, hi));
+            add(
+                format!("largest case-mean IM, load case I, {} , {side}", class.replace('_', " ")).replace(" ,", ","),
+                "Section 5.1, p. 24 (Fig. 7)",
+                REPRODUCTION,
+                bound,
+                ours,
+                (lo, hi),
+                ratio(ours, bound),
+                format!("ours {side} the paper's bound"),
+                on_bound(above, bound, ours, lo, hi),
+            );
         }
     }
     // Section 5: "the COV of the mean estimate ... was calculated to be less than 10%" (20 runs).
     if let Some((frac, lo, hi)) = boot.get("cov_fraction", &main, 0, "", "") {
-        add("fraction of cases whose mean IM has a COV below 10 %".into(), "Section 5, p. 24", REPRODUCTION, 1.0, frac, (lo, hi), pp(frac, 1.0), "the paper: every case (1.0) inside our interval; else at least 0.9".into(), on_value(1.0, lo, hi, frac >= 0.9));
+        add(
+            "fraction of cases whose mean IM has a COV below 10 %".into(),
+            "Section 5, p. 24",
+            REPRODUCTION,
+            1.0,
+            frac,
+            (lo, hi),
+            pp(frac, 1.0),
+            "the paper: every case (1.0) inside our interval; else at least 0.9".into(),
+            on_value(1.0, lo, hi, frac >= 0.9),
+        );
     }
     for (list, above) in [(&s.below_aashto, false), (&s.above_aashto, true)] {
         for c in list {
             if let Some((m, lo, hi)) = boot.get("class_mean", &main, 0, c, "") {
                 let side = if above { "above" } else { "below" };
-                add(format!("mean IM (both load cases), {c}, {side} AASHTO LRFD"), "Section 6, Fig. 12, p. 27", REPRODUCTION, 0.33, m, (lo, hi), ratio(m, 0.33), format!("ours {side} 0.33"), on_bound(above, 0.33, m, lo, hi));
+                add(
+                    format!("mean IM (both load cases), {c}, {side} AASHTO LRFD"),
+                    "Section 6, Fig. 12, p. 27",
+                    REPRODUCTION,
+                    0.33,
+                    m,
+                    (lo, hi),
+                    ratio(m, 0.33),
+                    format!("ours {side} 0.33"),
+                    on_bound(above, 0.33, m, lo, hi),
+                );
             }
         }
     }
@@ -226,7 +365,6 @@ impl Stage for Report {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "impact", "distribution", "confidence"];
-
 
     fn run(&self, plan: &Plan, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let f1 = ctx.table("modes", "f1")?;
@@ -267,19 +405,37 @@ pub fn tally(cs: &[Check], kind: &str, verdicts: &[&str]) -> Vec<usize> {
 
 /// "x [lo, hi]" with a precision that suits the value.
 fn with_interval(v: f64, lo: f64, hi: f64) -> String {
-    if lo == hi && lo == v { readable(v) } else { format!("{} [{}, {}]", readable(v), readable(lo), readable(hi)) }
+    if lo == hi && lo == v {
+        readable(v)
+    } else {
+        format!("{} [{}, {}]", readable(v), readable(lo), readable(hi))
+    }
 }
 
 /// A number with a precision that suits it; beyond 1e6 in scientific notation (a chi-square
 /// of 9.4e30 is not read digit by digit).
 fn readable(x: f64) -> String {
     let a = x.abs();
-    if !x.is_finite() { format!("{x}") } else if a >= 1e6 { format!("{x:.3e}") } else if a >= 100.0 { format!("{x:.0}") } else if a >= 1.0 { format!("{x:.2}") } else { format!("{x:.4}") }
+    if !x.is_finite() {
+        format!("{x}")
+    } else if a >= 1e6 {
+        format!("{x:.3e}")
+    } else if a >= 100.0 {
+        format!("{x:.0}")
+    } else if a >= 1.0 {
+        format!("{x:.2}")
+    } else {
+        format!("{x:.4}")
+    }
 }
 
 /// A signed distance: four decimals, beyond 1e6 in scientific notation.
 fn signed(x: f64) -> String {
-    if x.is_finite() && x.abs() >= 1e6 { format!("{x:+.3e}") } else { format!("{x:+.4}") }
+    if x.is_finite() && x.abs() >= 1e6 {
+        format!("{x:+.3e}")
+    } else {
+        format!("{x:+.4}")
+    }
 }
 
 fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, boot: &Bootstrapped) -> String {
@@ -300,14 +456,25 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
         }
     }
     let main = label(&plan.design.main_bridges);
-    let _ = writeln!(w, "\n## Tables 3 and 4: chi-square values, paper / ours [{level:.0} % interval]; threshold {:.2}\n", chi.f64s("threshold").ok().and_then(|t| t.first().copied()).unwrap_or(f64::NAN));
+    let _ = writeln!(
+        w,
+        "\n## Tables 3 and 4: chi-square values, paper / ours [{level:.0} % interval]; threshold {:.2}\n",
+        chi.f64s("threshold").ok().and_then(|t| t.first().copied()).unwrap_or(f64::NAN)
+    );
     for (lc, table) in [(1, &published().table3), (2, &published().table4)] {
-        let _ = writeln!(w, "Load Case {}\n\n| distribution | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|", if lc == 1 { "I" } else { "II" });
+        let _ = writeln!(
+            w,
+            "Load Case {}\n\n| distribution | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|",
+            if lc == 1 { "I" } else { "II" }
+        );
         for (dist, row) in table {
-            let cells: Vec<String> = CLASSES.iter().map(|c| {
-                let ours = boot.get("chi2", &main, lc, c, dist).map(|(v, lo, hi)| with_interval(v, lo, hi));
-                format!("{:.2} / {}", row[*c], ours.unwrap_or_else(|| "-".into()))
-            }).collect();
+            let cells: Vec<String> = CLASSES
+                .iter()
+                .map(|c| {
+                    let ours = boot.get("chi2", &main, lc, c, dist).map(|(v, lo, hi)| with_interval(v, lo, hi));
+                    format!("{:.2} / {}", row[*c], ours.unwrap_or_else(|| "-".into()))
+                })
+                .collect();
             let _ = writeln!(w, "| {dist} | {} |", cells.join(" | "));
         }
         let _ = writeln!(w);
@@ -316,29 +483,62 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
     let _ = writeln!(w, "## Section 6: Extreme-I for each bridge group (the paper: every one passes)\n\n| bridges | load case | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|---|");
     for (name, _) in groups(&plan.design, &crate::stages::spans(plan)) {
         for &lc in &plan.design.load_cases {
-            let cells: Vec<String> = CLASSES.iter().map(|c| {
-                cs.iter().find(|k| k.name == format!("chi-square, extreme-i, bridges {name}, load case {lc}, {c}")).map_or("-".into(), |k| format!("{} ({})", with_interval(k.ours, k.lo, k.hi), if k.ours < k.paper { "passes" } else { "fails" }))
-            }).collect();
+            let cells: Vec<String> = CLASSES
+                .iter()
+                .map(|c| {
+                    cs.iter().find(|k| k.name == format!("chi-square, extreme-i, bridges {name}, load case {lc}, {c}")).map_or("-".into(), |k| {
+                        format!("{} ({})", with_interval(k.ours, k.lo, k.hi), if k.ours < k.paper { "passes" } else { "fails" })
+                    })
+                })
+                .collect();
             let _ = writeln!(w, "| {name} | {lc} | {} |", cells.join(" | "));
         }
     }
     let _ = writeln!(w, "\n## Table 5: proposed IM (Eq. 11) and its confidence level, paper / ours [{level:.0} % interval]\n\n| bridges | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|");
     for (group, pk, ck) in [("1", "proposed_1", "confidence_1"), ("2-5", "proposed_2_5", "confidence_2_5")] {
-        let cells: Vec<String> = CLASSES.iter().map(|c| {
-            let ours = find(conf, &[("bridges", group), ("road_class", c)]).and_then(|i| conf.f64s("confidence").ok().map(|v| v[i]));
-            let iv = boot.get("confidence", group, 0, c, "extreme-i").map_or(String::new(), |(_, lo, hi)| format!(" [{:.1}, {:.1}]", lo * 100.0, hi * 100.0));
-            format!("{:.2}: {:.1} % / {}{iv}", published().table5[pk][*c], published().table5[ck][*c] * 100.0, ours.map_or("-".into(), |v| format!("{:.1} %", v * 100.0)))
-        }).collect();
+        let cells: Vec<String> = CLASSES
+            .iter()
+            .map(|c| {
+                let ours = find(conf, &[("bridges", group), ("road_class", c)]).and_then(|i| conf.f64s("confidence").ok().map(|v| v[i]));
+                let iv = boot
+                    .get("confidence", group, 0, c, "extreme-i")
+                    .map_or(String::new(), |(_, lo, hi)| format!(" [{:.1}, {:.1}]", lo * 100.0, hi * 100.0));
+                format!(
+                    "{:.2}: {:.1} % / {}{iv}",
+                    published().table5[pk][*c],
+                    published().table5[ck][*c] * 100.0,
+                    ours.map_or("-".into(), |v| format!("{:.1} %", v * 100.0))
+                )
+            })
+            .collect();
         let _ = writeln!(w, "| {group} | {} |", cells.join(" | "));
     }
     for (kind, title, what) in [
-        (REPRODUCTION, "Reproduction checks", "values that come out of the simulation; distance as a ratio, percentage points or a count; the interval is the bootstrap's"),
+        (
+            REPRODUCTION,
+            "Reproduction checks",
+            "values that come out of the simulation; distance as a ratio, percentage points or a count; the interval is the bootstrap's",
+        ),
         (FORMULA, "Formula checks", "the paper's equations transcribed: these must hold"),
         (CALIBRATION, "Calibration", "what the model is tuned to: shown, never counted as agreement"),
     ] {
-        let _ = writeln!(w, "\n## {title}\n\n{what}.\n\n| check | source | paper | ours [interval] | distance | rule | verdict |\n|---|---|---|---|---|---|---|");
+        let _ = writeln!(
+            w,
+            "\n## {title}\n\n{what}.\n\n| check | source | paper | ours [interval] | distance | rule | verdict |\n|---|---|---|---|---|---|---|"
+        );
         for c in cs.iter().filter(|c| c.kind == kind) {
-            let _ = writeln!(w, "| {} | {} | {:.4} | {} | {} {} | {} | {} |", c.name, c.source, c.paper, with_interval(c.ours, c.lo, c.hi), signed(c.distance), c.unit, c.rule, c.verdict);
+            let _ = writeln!(
+                w,
+                "| {} | {} | {:.4} | {} | {} {} | {} | {} |",
+                c.name,
+                c.source,
+                c.paper,
+                with_interval(c.ours, c.lo, c.hi),
+                signed(c.distance),
+                c.unit,
+                c.rule,
+                c.verdict
+            );
         }
     }
     let _ = writeln!(w, "\n## What was fitted\n\nChoices made because they reproduce the paper, not because the paper states them:\n\n- `road.convention = \"omega-table\"`: the paper's road classes are read with the PSD levels of its own table (phi(n0) 1, 4, 16, 64, 256 x 1e-6 m^3 for very good ... very poor). The other reading, ISO 8608's class midpoints (`configs/iso8608.toml`, PSD about 6.3 x larger), gives impact factors about 2.5 x larger and does not reproduce Tables 5 and 6 (`repro diff pipeline.toml configs/iso8608.toml`; README). This choice was kept *because* it matches Tables 5 and 6, so their agreement is partly fitted.\n- `calibrate_f1_hz`: the girder stiffness of bridges 1-5 is scaled so f1 equals Table 1 (the calibration checks above); bridges 6 and 7 take bridge 2's scale.\n- `statistics.min_expected = 0` and `interval_scheme = \"equal-width\"`: the paper's method as written; merging sparse intervals (`configs/merged-intervals.toml`) raises the Extreme-I passes.\n\nHow much every such choice moves the paper's conclusions: `repro sweep configs/sensitivity.toml` (below).\n");

@@ -140,7 +140,11 @@ pub fn input_deck(spec: &BridgeSpec, mesh: &Mesh, title: &str, modes: usize) -> 
             if ix == 0 || ix == nx - 1 {
                 let b = node(&mut extra, [mesh.xs[ix], mesh.ys[iy], -bottom]);
                 links.push((c, b));
-                if ix == 0 { fixed_x.push(b) } else { fixed_yz.push(b) }
+                if ix == 0 {
+                    fixed_x.push(b)
+                } else {
+                    fixed_yz.push(b)
+                }
             }
         }
     }
@@ -176,7 +180,8 @@ pub fn input_deck(spec: &BridgeSpec, mesh: &Mesh, title: &str, modes: usize) -> 
             el += 1;
         }
     }
-    for (set, list) in [("GIRDERS_V", &girder_el), ("GIRDERS_L", &girder_el), ("DIAPHRAGMS_V", &dia_el), ("DIAPHRAGMS_L", &dia_el), ("LINKS", &links)] {
+    for (set, list) in [("GIRDERS_V", &girder_el), ("GIRDERS_L", &girder_el), ("DIAPHRAGMS_V", &dia_el), ("DIAPHRAGMS_L", &dia_el), ("LINKS", &links)]
+    {
         if list.is_empty() {
             continue;
         }
@@ -251,7 +256,8 @@ pub fn two_part_beam(w: &mut String, set: &str, m: &Material, axis: Axis, parts:
             "*MATERIAL, NAME={set}_{name}\n*ELASTIC, TYPE=ENGINEERING CONSTANTS\n{e:.9e}, {e:.9e}, {e:.9e}, 0.0, 0.0, 0.0, {g12:.9e}, {g13:.9e}\n{g23:.9e}, 0.0\n*DENSITY\n{:.9e}",
             m.density_kg_m3 * part.factor
         );
-        let _ = writeln!(w, "*BEAM SECTION, ELSET={set}_{name}, MATERIAL={set}_{name}, SECTION=RECT\n{:.8e}, {:.8e}\n0.0, 0.0, 1.0", part.h_m, part.b_m);
+        let _ =
+            writeln!(w, "*BEAM SECTION, ELSET={set}_{name}, MATERIAL={set}_{name}, SECTION=RECT\n{:.8e}, {:.8e}\n0.0, 0.0, 1.0", part.h_m, part.b_m);
     }
 }
 
@@ -382,7 +388,14 @@ mod tests {
         };
         // St Venant torsion, twist held at both ends: f = n / (2 L) sqrt(G J / (rho I_p)).
         let twist = |n: f64| n / (2.0 * l) * (m.g_pa() * g.torsion_m4 / (m.density_kg_m3 * (g.inertia_m4 + g.inertia_weak_m4))).sqrt();
-        let want = [("lateral 1", bend(1.0, g.inertia_weak_m4)), ("lateral 2", bend(2.0, g.inertia_weak_m4)), ("vertical 1", bend(1.0, g.inertia_m4)), ("vertical 2", bend(2.0, g.inertia_m4)), ("torsion 1", twist(1.0)), ("torsion 2", twist(2.0))];
+        let want = [
+            ("lateral 1", bend(1.0, g.inertia_weak_m4)),
+            ("lateral 2", bend(2.0, g.inertia_weak_m4)),
+            ("vertical 1", bend(1.0, g.inertia_m4)),
+            ("vertical 2", bend(2.0, g.inertia_m4)),
+            ("torsion 1", twist(1.0)),
+            ("torsion 2", twist(2.0)),
+        ];
         for axis in [Axis::X, Axis::Y] {
             let Some(f) = ccx(&simple_beam(axis, l, 40, &g, &m), &format!("{axis:?}")) else { return };
             assert!(f.len() >= want.len(), "{axis:?}: ccx found {} modes", f.len());

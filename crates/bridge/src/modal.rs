@@ -1,7 +1,6 @@
 //! Modal analysis of a bridge model: the modes of Eq. (6), their kinds, and the static
 //! influence fields used for R_s of Eq. (8).
 
-
 use super::eigen::{lowest_modes, EigenError, Request};
 use super::model::Model;
 
@@ -85,10 +84,12 @@ pub fn classify(model: &Model, phi: &[f64]) -> (ModeKind, usize) {
     }
     let w = |ix: usize, g: usize| phi[6 * mesh.node(ix, mesh.girder_iy[g]) + 2];
     let ng = mesh.girder_iy.len();
-    let ix_star = (0..mesh.xs.len()).max_by(|&a, &b| {
-        let s = |ix| (0..ng).map(|g| w(ix, g).abs()).sum::<f64>();
-        s(a).total_cmp(&s(b))
-    }).unwrap_or(0);
+    let ix_star = (0..mesh.xs.len())
+        .max_by(|&a, &b| {
+            let s = |ix| (0..ng).map(|g| w(ix, g).abs()).sum::<f64>();
+            s(a).total_cmp(&s(b))
+        })
+        .unwrap_or(0);
     let v: Vec<f64> = (0..ng).map(|g| w(ix_star, g)).collect();
     let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let same_sign = v.iter().all(|x| x.abs() <= 0.05 * big || x.signum() == v.iter().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap().signum());

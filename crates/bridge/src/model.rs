@@ -17,8 +17,8 @@
 use nalgebra::Vector3;
 use thiserror::Error;
 
-pub use super::grid::{Layout, Mesh};
 use super::beam::{self, BeamSection};
+pub use super::grid::{Layout, Mesh};
 use super::membrane;
 use super::plate::Acm;
 use super::section::{rectangle, GirderSection};
@@ -117,7 +117,8 @@ impl BridgeSpec {
     }
 
     pub fn check(&self) -> Result<(), ModelError> {
-        let pos = |key: &'static str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(invalid(key, v, "must be a positive finite number")) };
+        let pos =
+            |key: &'static str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(invalid(key, v, "must be a positive finite number")) };
         pos("span_m", self.span_m)?;
         pos("deck_thickness_m", self.deck_thickness_m)?;
         pos("deck_width_m", self.deck_width_m)?;
@@ -134,7 +135,11 @@ impl BridgeSpec {
             return Err(invalid("deck_width_m", self.deck_width_m, &format!("must exceed the girders' extent (girders - 1) x spacing = {extent} m")));
         }
         if self.intermediate_diaphragms > 0 && (self.span_m / (self.intermediate_diaphragms as f64 + 1.0)) < self.element_length_m {
-            return Err(invalid("intermediate_diaphragms", self.intermediate_diaphragms, "leaves diaphragm bays shorter than one element; use fewer or a finer mesh"));
+            return Err(invalid(
+                "intermediate_diaphragms",
+                self.intermediate_diaphragms,
+                "leaves diaphragm bays shorter than one element; use fewer or a finer mesh",
+            ));
         }
         if self.diaphragm_depth_m <= 0.0 && (self.intermediate_diaphragms > 0) {
             return Err(invalid("diaphragm_depth_m", self.diaphragm_depth_m, "must be positive (girder depth less the clearance)"));
@@ -202,7 +207,15 @@ impl BridgeSpec {
         // Girders.
         let gm = &self.girder_material;
         let g = &self.girder;
-        let girder = BeamSection { e_pa: gm.e_pa, g_pa: gm.g_pa(), density_kg_m3: gm.density_kg_m3, area_m2: g.area_m2, iy_m4: g.inertia_m4, iz_m4: g.inertia_weak_m4, j_m4: g.torsion_m4 };
+        let girder = BeamSection {
+            e_pa: gm.e_pa,
+            g_pa: gm.g_pa(),
+            density_kg_m3: gm.density_kg_m3,
+            area_m2: g.area_m2,
+            iy_m4: g.inertia_m4,
+            iz_m4: g.inertia_weak_m4,
+            j_m4: g.torsion_m4,
+        };
         let e = self.girder_offset_m();
         for &iy in &mesh.girder_iy {
             for ix in 0..nx {
@@ -215,7 +228,8 @@ impl BridgeSpec {
         // Diaphragms, between the outer girders.
         if self.girders > 1 && self.diaphragm_depth_m > 0.0 {
             let (a, i_vert, i_lat, j) = rectangle(self.diaphragm_thickness_m, self.diaphragm_depth_m);
-            let dia = BeamSection { e_pa: gm.e_pa, g_pa: gm.g_pa(), density_kg_m3: gm.density_kg_m3, area_m2: a, iy_m4: i_vert, iz_m4: i_lat, j_m4: j };
+            let dia =
+                BeamSection { e_pa: gm.e_pa, g_pa: gm.g_pa(), density_kg_m3: gm.density_kg_m3, area_m2: a, iy_m4: i_vert, iz_m4: i_lat, j_m4: j };
             let ed = t / 2.0 + self.diaphragm_depth_m / 2.0;
             let (first, last) = (mesh.girder_iy[0], mesh.girder_iy[self.girders - 1]);
             for &ix in &mesh.diaphragm_ix {
@@ -270,7 +284,6 @@ impl BridgeSpec {
     }
 }
 
-
 impl Model {
     pub fn dofs(&self) -> usize {
         self.K.n
@@ -315,4 +328,3 @@ impl Model {
         Some((w, wx))
     }
 }
-

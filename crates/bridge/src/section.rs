@@ -27,11 +27,56 @@ pub struct AashtoShape {
 }
 
 pub const AASHTO: [AashtoShape; 5] = [
-    AashtoShape { name: "II", depth_in: 36.0, top_flange_in: 12.0, bottom_flange_in: 18.0, web_in: 6.0, yb_in: 15.83, area_in2: 369.0, inertia_in4: 50_979.0 },
-    AashtoShape { name: "III", depth_in: 45.0, top_flange_in: 16.0, bottom_flange_in: 22.0, web_in: 7.0, yb_in: 20.27, area_in2: 560.0, inertia_in4: 125_390.0 },
-    AashtoShape { name: "IV", depth_in: 54.0, top_flange_in: 20.0, bottom_flange_in: 26.0, web_in: 8.0, yb_in: 24.73, area_in2: 789.0, inertia_in4: 260_741.0 },
-    AashtoShape { name: "V", depth_in: 63.0, top_flange_in: 42.0, bottom_flange_in: 28.0, web_in: 8.0, yb_in: 31.96, area_in2: 1013.0, inertia_in4: 521_180.0 },
-    AashtoShape { name: "VI", depth_in: 72.0, top_flange_in: 42.0, bottom_flange_in: 28.0, web_in: 8.0, yb_in: 36.38, area_in2: 1085.0, inertia_in4: 733_320.0 },
+    AashtoShape {
+        name: "II",
+        depth_in: 36.0,
+        top_flange_in: 12.0,
+        bottom_flange_in: 18.0,
+        web_in: 6.0,
+        yb_in: 15.83,
+        area_in2: 369.0,
+        inertia_in4: 50_979.0,
+    },
+    AashtoShape {
+        name: "III",
+        depth_in: 45.0,
+        top_flange_in: 16.0,
+        bottom_flange_in: 22.0,
+        web_in: 7.0,
+        yb_in: 20.27,
+        area_in2: 560.0,
+        inertia_in4: 125_390.0,
+    },
+    AashtoShape {
+        name: "IV",
+        depth_in: 54.0,
+        top_flange_in: 20.0,
+        bottom_flange_in: 26.0,
+        web_in: 8.0,
+        yb_in: 24.73,
+        area_in2: 789.0,
+        inertia_in4: 260_741.0,
+    },
+    AashtoShape {
+        name: "V",
+        depth_in: 63.0,
+        top_flange_in: 42.0,
+        bottom_flange_in: 28.0,
+        web_in: 8.0,
+        yb_in: 31.96,
+        area_in2: 1013.0,
+        inertia_in4: 521_180.0,
+    },
+    AashtoShape {
+        name: "VI",
+        depth_in: 72.0,
+        top_flange_in: 42.0,
+        bottom_flange_in: 28.0,
+        web_in: 8.0,
+        yb_in: 36.38,
+        area_in2: 1085.0,
+        inertia_in4: 733_320.0,
+    },
 ];
 
 pub fn aashto(name: &str) -> Option<&'static AashtoShape> {

@@ -44,7 +44,7 @@ impl Assembler {
 
     /// Sorts and sums duplicates in a fixed order, so the result is deterministic.
     pub fn finish(mut self) -> SymMatrix {
-        self.entries.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+        self.entries.sort_by_key(|e| (e.0, e.1));
         let mut row_ptr = vec![0usize; self.n + 1];
         let (mut col, mut val): (Vec<usize>, Vec<f64>) = (Vec::new(), Vec::new());
         let mut last: Option<(usize, usize)> = None;

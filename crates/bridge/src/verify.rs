@@ -4,9 +4,9 @@ use std::f64::consts::PI;
 
 use super::beam::{self, BeamSection};
 use super::eigen::{lowest_modes, Request};
+use super::fixtures::bridge_1;
 use super::modal::{influence_fields, modes, ModeKind};
 use super::plate::Acm;
-use super::fixtures::bridge_1;
 use super::sparse::Assembler;
 
 fn req(min_modes: usize) -> Request {
@@ -80,7 +80,8 @@ fn plate_frequencies(nx: usize, ny: usize, modes_wanted: usize) -> Vec<f64> {
 fn navier(a: f64, b: f64, count: usize) -> Vec<f64> {
     let (t, e, nu, rho): (f64, f64, f64, f64) = (0.2, 25e9, 0.2, 2400.0);
     let d = e * t.powi(3) / (12.0 * (1.0 - nu * nu));
-    let mut f: Vec<f64> = (1..6).flat_map(|m| (1..6).map(move |n| (m as f64, n as f64)))
+    let mut f: Vec<f64> = (1..6)
+        .flat_map(|m| (1..6).map(move |n| (m as f64, n as f64)))
         .map(|(m, n)| PI / 2.0 * ((m / a).powi(2) + (n / b).powi(2)) * (d / (rho * t)).sqrt())
         .collect();
     f.sort_by(f64::total_cmp);

@@ -4,8 +4,8 @@
 use serde::{Deserialize, Deserializer};
 
 use super::checker::{invalid, num, one_of, Invalid};
-use bridge::section::{aashto, AashtoShape, GirderSection};
 pub use bridge::plan::Bridge;
+use bridge::section::{aashto, AashtoShape, GirderSection};
 
 /// An AASHTO girder type, spelled as in the TOML (and in the bridge room's shape table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +87,9 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
     let mut out: Vec<Bridge> = Vec::new();
     for (i, b) in raw.iter().enumerate() {
         let key = |k: &str| format!("bridges[{i}].{k}");
-        let need = |k: &str, v: Option<f64>, dv: Option<f64>| v.or(dv).ok_or_else(|| invalid(&key(k), "(missing)", "give it in this [[bridges]] entry or in [bridge_defaults]"));
+        let need = |k: &str, v: Option<f64>, dv: Option<f64>| {
+            v.or(dv).ok_or_else(|| invalid(&key(k), "(missing)", "give it in this [[bridges]] entry or in [bridge_defaults]"))
+        };
         let id = b.id.ok_or_else(|| invalid(&key("id"), "(missing)", "every [[bridges]] entry needs an id"))?;
         if out.iter().any(|o| o.id == id) {
             return Err(invalid(&key("id"), id, "bridge ids must be unique"));
@@ -105,8 +107,11 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
             return Err(invalid(&key("deck_width_m"), deck_width_m, &format!("must exceed (girders - 1) x girder_spacing_m = {extent} m")));
         }
         let deck_thickness_m = pos("deck_thickness_m", b.deck_thickness_m, d.deck_thickness_m, 2.0)?;
-        let girder_type = b.girder_type.or(d.girder_type).ok_or_else(|| invalid(&key("girder_type"), "(missing)", "give it here or in [bridge_defaults]"))?;
-        let shape = girder_type.shape().ok_or_else(|| invalid(&key("girder_type"), format!("{:?}", girder_type.name()), "has no AASHTO shape in the bridge room's table"))?;
+        let girder_type =
+            b.girder_type.or(d.girder_type).ok_or_else(|| invalid(&key("girder_type"), "(missing)", "give it here or in [bridge_defaults]"))?;
+        let shape = girder_type
+            .shape()
+            .ok_or_else(|| invalid(&key("girder_type"), format!("{:?}", girder_type.name()), "has no AASHTO shape in the bridge room's table"))?;
         let (a0, i0, d0, yb0) = GirderSection::shape_defaults(shape);
         let girder_area_m2 = num(&key("girder_area_m2"), b.girder_area_m2.or(d.girder_area_m2).unwrap_or(a0), 0.0, 10.0, true)?;
         let girder_inertia_m4 = num(&key("girder_inertia_m4"), b.girder_inertia_m4.or(d.girder_inertia_m4).unwrap_or(i0), 0.0, 10.0, true)?;
@@ -116,13 +121,27 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
         let deck_e_pa = pos("deck_e_pa", b.deck_e_pa, d.deck_e_pa, 1e12)?;
         let density_kg_m3 = pos("density_kg_m3", b.density_kg_m3, d.density_kg_m3, 20_000.0)?;
         let poisson = num(&key("poisson"), need("poisson", b.poisson, d.poisson)?, 0.0, 0.49, false)?;
-        let intermediate_diaphragms = b.intermediate_diaphragms.or(d.intermediate_diaphragms).ok_or_else(|| invalid(&key("intermediate_diaphragms"), "(missing)", "give it here or in [bridge_defaults]"))? as usize;
+        let intermediate_diaphragms =
+            b.intermediate_diaphragms
+                .or(d.intermediate_diaphragms)
+                .ok_or_else(|| invalid(&key("intermediate_diaphragms"), "(missing)", "give it here or in [bridge_defaults]"))? as usize;
         let diaphragm_thickness_m = pos("diaphragm_thickness_m", b.diaphragm_thickness_m, d.diaphragm_thickness_m, 5.0)?;
-        let diaphragm_clearance_m = num(&key("diaphragm_clearance_m"), need("diaphragm_clearance_m", b.diaphragm_clearance_m, d.diaphragm_clearance_m)?, 0.0, girder_depth_m, false)?;
+        let diaphragm_clearance_m = num(
+            &key("diaphragm_clearance_m"),
+            need("diaphragm_clearance_m", b.diaphragm_clearance_m, d.diaphragm_clearance_m)?,
+            0.0,
+            girder_depth_m,
+            false,
+        )?;
         if diaphragm_clearance_m >= girder_depth_m {
-            return Err(invalid(&key("diaphragm_clearance_m"), diaphragm_clearance_m, &format!("must be less than the girder depth {girder_depth_m} m")));
+            return Err(invalid(
+                &key("diaphragm_clearance_m"),
+                diaphragm_clearance_m,
+                &format!("must be less than the girder depth {girder_depth_m} m"),
+            ));
         }
-        let barrier_mass_kg_per_m = num(&key("barrier_mass_kg_per_m"), need("barrier_mass_kg_per_m", b.barrier_mass_kg_per_m, d.barrier_mass_kg_per_m)?, 0.0, 1e5, false)?;
+        let barrier_mass_kg_per_m =
+            num(&key("barrier_mass_kg_per_m"), need("barrier_mass_kg_per_m", b.barrier_mass_kg_per_m, d.barrier_mass_kg_per_m)?, 0.0, 1e5, false)?;
         let element_length_m = pos("element_length_m", b.element_length_m, d.element_length_m, 100.0)?;
         let element_width_m = pos("element_width_m", b.element_width_m, d.element_width_m, 100.0)?;
         if element_length_m > span_m / 4.0 {
@@ -130,7 +149,11 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
         }
         let bays = intermediate_diaphragms as f64 + 1.0;
         if intermediate_diaphragms > 0 && span_m / bays < 2.0 * element_length_m {
-            return Err(invalid(&key("intermediate_diaphragms"), intermediate_diaphragms, &format!("does not fit: bays of span / {bays} = {:.2} m are shorter than two elements of {element_length_m} m", span_m / bays)));
+            return Err(invalid(
+                &key("intermediate_diaphragms"),
+                intermediate_diaphragms,
+                &format!("does not fit: bays of span / {bays} = {:.2} m are shorter than two elements of {element_length_m} m", span_m / bays),
+            ));
         }
         let calibrate_f1_hz = match b.calibrate_f1_hz.or(d.calibrate_f1_hz) {
             Some(f) => Some(num(&key("calibrate_f1_hz"), f, 0.0, 1000.0, true)?),
@@ -222,7 +245,11 @@ mod tests {
     fn bad_bridges_name_the_key() {
         let base = format!("{DEFAULTS}{ONE}");
         for (from, to, want) in [
-            ("girder_type = \"II\"", "girder_type = \"VII\"", "invalid value: string \"VII\", expected one of \"II\", \"III\", \"IV\", \"V\", \"VI\""),
+            (
+                "girder_type = \"II\"",
+                "girder_type = \"VII\"",
+                "invalid value: string \"VII\", expected one of \"II\", \"III\", \"IV\", \"V\", \"VI\"",
+            ),
             ("girder_type = \"II\"", "girder_type = 2", "invalid type: integer `2`, expected a string"),
             ("girder_type = \"II\"\n", "", "`bridges[0].girder_type` = (missing): give it here or in [bridge_defaults]"),
             ("id = 1\n", "", "`bridges[0].id` = (missing)"),
@@ -235,7 +262,11 @@ mod tests {
             ("element_length_m = 1.5", "element_length_m = 4.0", "`bridges[0].element_length_m` = 4: too coarse: at most span / 4 = 2.285 m"),
             ("intermediate_diaphragms = 0", "intermediate_diaphragms = 5", "`bridges[0].intermediate_diaphragms` = 5: does not fit"),
             ("calibrate_f1_hz = 15.51", "calibrate_like = 3", "`bridges[0].calibrate_like` = 3: must be the id of a bridge that has calibrate_f1_hz"),
-            ("calibrate_f1_hz = 15.51", "calibrate_f1_hz = 15.51\ncalibrate_like = 1", "`bridges[0].calibrate_like` = 1: give calibrate_f1_hz or calibrate_like, not both"),
+            (
+                "calibrate_f1_hz = 15.51",
+                "calibrate_f1_hz = 15.51\ncalibrate_like = 1",
+                "`bridges[0].calibrate_like` = 1: give calibrate_f1_hz or calibrate_like, not both",
+            ),
             ("[bridge_defaults]\n", "[bridge_defaults]\nid = 4\n", "`bridge_defaults.id` = 4: an id belongs in each [[bridges]] entry"),
             ("span_m = 9.14", "span_m = 9.14\nspan_x = 1", "unknown field `span_x`"),
         ] {

@@ -18,14 +18,7 @@ pub struct Cell {
 impl Cell {
     /// Stable, readable id; also the name of the case's random stream.
     pub fn id(&self) -> String {
-        format!(
-            "b{}-lc{}-v{}-{}-r{}",
-            self.bridge,
-            self.load_case,
-            self.speed_kmh,
-            self.class.name(),
-            self.replicate
-        )
+        format!("b{}-lc{}-v{}-{}-r{}", self.bridge, self.load_case, self.speed_kmh, self.class.name(), self.replicate)
     }
 }
 

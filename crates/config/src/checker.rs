@@ -65,7 +65,11 @@ pub fn num(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<f64, In
 pub fn unique<T: PartialEq + Display>(key: &str, list: &[T]) -> Result<(), Invalid> {
     for (j, v) in list.iter().enumerate() {
         if let Some(i) = list[..j].iter().position(|u| u == v) {
-            return Err(invalid(key, v, &format!("appears twice (positions {i} and {j}); each value may appear once, or its crossings would be counted twice")));
+            return Err(invalid(
+                key,
+                v,
+                &format!("appears twice (positions {i} and {j}); each value may appear once, or its crossings would be counted twice"),
+            ));
         }
     }
     Ok(())
@@ -115,7 +119,10 @@ mod tests {
     #[test]
     fn a_repeat_is_named_with_both_positions() {
         assert!(unique("l", &[1, 2, 3]).is_ok());
-        assert_eq!(unique("l", &[1, 2, 1]).unwrap_err().to_string(), "`l` = 1: appears twice (positions 0 and 2); each value may appear once, or its crossings would be counted twice");
+        assert_eq!(
+            unique("l", &[1, 2, 1]).unwrap_err().to_string(),
+            "`l` = 1: appears twice (positions 0 and 2); each value may appear once, or its crossings would be counted twice"
+        );
     }
 
     #[derive(Debug, Clone, Copy, PartialEq)]

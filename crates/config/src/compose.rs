@@ -32,7 +32,9 @@ pub fn compose(text: &str, path: &Path) -> Result<Option<String>, ConfigError> {
         return Ok(None);
     }
     let merged = layered(doc, path, &mut Vec::new())?;
-    toml::to_string(&merged).map(Some).map_err(|e| ConfigError::Parse { path: path.to_path_buf(), message: format!("cannot compose with the base: {e}") })
+    toml::to_string(&merged)
+        .map(Some)
+        .map_err(|e| ConfigError::Parse { path: path.to_path_buf(), message: format!("cannot compose with the base: {e}") })
 }
 
 fn invalid(path: &Path, key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
@@ -53,7 +55,10 @@ fn layered(mut doc: toml::Table, path: &Path, seen: &mut Vec<PathBuf>) -> Result
     absolute_road_file(&mut doc, path);
     let unset = match doc.remove("unset") {
         None => Vec::new(),
-        Some(toml::Value::Array(a)) => a.into_iter().map(|v| v.as_str().map(str::to_string).ok_or_else(|| invalid(path, "unset", &v, "must be an array of dotted keys (strings)"))).collect::<Result<_, _>>()?,
+        Some(toml::Value::Array(a)) => a
+            .into_iter()
+            .map(|v| v.as_str().map(str::to_string).ok_or_else(|| invalid(path, "unset", &v, "must be an array of dotted keys (strings)")))
+            .collect::<Result<_, _>>()?,
         Some(v) => return Err(invalid(path, "unset", v, "must be an array of dotted keys (strings)")),
     };
     let base = match doc.remove("base") {
@@ -66,7 +71,8 @@ fn layered(mut doc: toml::Table, path: &Path, seen: &mut Vec<PathBuf>) -> Result
     let base_doc: toml::Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Parse { path: base.clone(), message: e.to_string() })?;
     let mut merged = toml::Value::Table(layered(base_doc, &base, seen)?);
     for key in &unset {
-        at_path(&mut merged, key, &mut |t, last| t.remove(last).map(drop).ok_or_else(|| format!("`{key}`: the base has no `{last}` here"))).map_err(|why| invalid(path, "unset", quoted(key), why))?;
+        at_path(&mut merged, key, &mut |t, last| t.remove(last).map(drop).ok_or_else(|| format!("`{key}`: the base has no `{last}` here")))
+            .map_err(|why| invalid(path, "unset", quoted(key), why))?;
     }
     let toml::Value::Table(mut merged) = merged else { unreachable!("a table stays a table") };
     merge(&mut merged, doc);

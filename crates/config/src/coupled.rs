@@ -42,7 +42,11 @@ pub struct CoupledPlan {
 pub fn check(c: RawCoupled, load_cases: &[u8]) -> Result<CoupledPlan, Invalid> {
     let need = load_cases.iter().copied().max().unwrap_or(1) as usize;
     if c.lane_centres_m.len() < need {
-        return Err(invalid("coupled.lane_centres_m", format!("{:?}", c.lane_centres_m), &format!("needs {need} lane centre(s) for the load cases of design.load_cases")));
+        return Err(invalid(
+            "coupled.lane_centres_m",
+            format!("{:?}", c.lane_centres_m),
+            &format!("needs {need} lane centre(s) for the load cases of design.load_cases"),
+        ));
     }
     for (i, y) in c.lane_centres_m.iter().enumerate() {
         num(&format!("coupled.lane_centres_m[{i}]"), *y, -100.0, 100.0, false)?;
@@ -82,7 +86,11 @@ pub fn check_history_case(c: &CoupledPlan, d: &Design) -> Result<(), Invalid> {
     let cells = d.cells();
     if !cells.iter().any(|cell| cell.id() == c.history_case) {
         let first = cells.first().map(|cell| cell.id()).unwrap_or_default();
-        return Err(invalid("coupled.history_case", format!("{:?}", c.history_case), &format!("must be the id of a crossing of the design, like {first:?} (b<bridge>-lc<load case>-v<speed>-<class>-r<replicate>)")));
+        return Err(invalid(
+            "coupled.history_case",
+            format!("{:?}", c.history_case),
+            &format!("must be the id of a crossing of the design, like {first:?} (b<bridge>-lc<load case>-v<speed>-<class>-r<replicate>)"),
+        ));
     }
     Ok(())
 }
@@ -100,7 +108,14 @@ mod tests {
     }
 
     fn design() -> Design {
-        Design { main_bridges: vec![1], validation_bridges: vec![], load_cases: vec![1, 2], speeds_kmh: vec![60.0], road_classes: vec![RoadClass::Poor], replicates: 2 }
+        Design {
+            main_bridges: vec![1],
+            validation_bridges: vec![],
+            load_cases: vec![1, 2],
+            speeds_kmh: vec![60.0],
+            road_classes: vec![RoadClass::Poor],
+            replicates: 2,
+        }
     }
 
     #[test]
@@ -129,6 +144,9 @@ mod tests {
         }
         let c = coupled(&OK.replace("r2", "r3"), &[1, 2]).unwrap();
         let e = check_history_case(&c, &design()).unwrap_err().to_string();
-        assert!(e.starts_with("`coupled.history_case` = \"b1-lc2-v60-poor-r3\": must be the id of a crossing of the design, like \"b1-lc1-v60-poor-r1\""), "{e}");
+        assert!(
+            e.starts_with("`coupled.history_case` = \"b1-lc2-v60-poor-r3\": must be the id of a crossing of the design, like \"b1-lc1-v60-poor-r1\""),
+            "{e}"
+        );
     }
 }

@@ -117,7 +117,11 @@ fn lists(d: &RawDesign) -> Result<(), Invalid> {
     let names: Vec<&str> = d.road_classes.iter().map(|c| c.name()).collect();
     unique("design.road_classes", &names)?;
     if let Some(b) = d.validation_bridges.iter().find(|b| d.main_bridges.contains(b)) {
-        return Err(invalid("design.validation_bridges", b, "is also in design.main_bridges; a bridge is either a main bridge (Tables 3-5) or a validation bridge (Table 6)"));
+        return Err(invalid(
+            "design.validation_bridges",
+            b,
+            "is also in design.main_bridges; a bridge is either a main bridge (Tables 3-5) or a validation bridge (Table 6)",
+        ));
     }
     Ok(())
 }

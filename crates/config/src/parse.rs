@@ -22,7 +22,10 @@ pub enum ReadError {
     Io(std::io::Error),
     /// A FIFO, a device (/dev/zero) or a directory: reading could block or never end.
     NotAFile,
-    TooLarge { size: u64, max: u64 },
+    TooLarge {
+        size: u64,
+        max: u64,
+    },
 }
 
 impl std::fmt::Display for ReadError {
@@ -50,7 +53,9 @@ pub fn read_bounded(path: &Path, max_bytes: u64) -> Result<Vec<u8>, ReadError> {
 
 /// [`read_bounded`] as UTF-8 text.
 pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, ReadError> {
-    String::from_utf8(read_bounded(path, max_bytes)?).map_err(|e| ReadError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()))))
+    String::from_utf8(read_bounded(path, max_bytes)?).map_err(|e| {
+        ReadError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))
+    })
 }
 
 /// The text of a configuration file, refused unread when larger than [`MAX_FILE_BYTES`] or
@@ -58,8 +63,18 @@ pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, ReadError> {
 pub fn read(path: &Path) -> Result<String, ConfigError> {
     read_text(path, MAX_FILE_BYTES).map_err(|e| match e {
         ReadError::Io(source) => ConfigError::Read { path: path.to_path_buf(), source },
-        ReadError::TooLarge { size, .. } => ConfigError::Invalid { path: path.to_path_buf(), key: "(file)".into(), value: format!("{size} bytes"), allowed: format!("a configuration file is at most {MAX_FILE_BYTES} bytes") },
-        ReadError::NotAFile => ConfigError::Invalid { path: path.to_path_buf(), key: "(file)".into(), value: "(not a regular file)".into(), allowed: "a configuration must be a regular file".into() },
+        ReadError::TooLarge { size, .. } => ConfigError::Invalid {
+            path: path.to_path_buf(),
+            key: "(file)".into(),
+            value: format!("{size} bytes"),
+            allowed: format!("a configuration file is at most {MAX_FILE_BYTES} bytes"),
+        },
+        ReadError::NotAFile => ConfigError::Invalid {
+            path: path.to_path_buf(),
+            key: "(file)".into(),
+            value: "(not a regular file)".into(),
+            allowed: "a configuration must be a regular file".into(),
+        },
     })
 }
 
@@ -94,7 +109,8 @@ fn parse_raw_lines<T: DeserializeOwned>(text: &str, path: &Path, lines: bool) ->
         if key == "." {
             key = "(top level)".to_string();
         }
-        let line = inner.span().filter(|_| lines).map(|s| format!(" (line {})", text[..s.start.min(text.len())].lines().count().max(1))).unwrap_or_default();
+        let line =
+            inner.span().filter(|_| lines).map(|s| format!(" (line {})", text[..s.start.min(text.len())].lines().count().max(1))).unwrap_or_default();
         if let Some((value, allowed)) = not_one_of(&message) {
             return ConfigError::Invalid { path: path.to_path_buf(), key, value: quote(value), allowed: format!("must be {allowed}{line}") };
         }
@@ -115,7 +131,10 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
     let offset = offset.min(text.len());
     let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
     let line = text[start..].lines().next().unwrap_or("");
-    let key = line.split_once('=').map(|(k, _)| k.trim().trim_matches('"').to_string()).filter(|k| !k.is_empty() && !k.starts_with('#') && !k.starts_with('['))?;
+    let key = line
+        .split_once('=')
+        .map(|(k, _)| k.trim().trim_matches('"').to_string())
+        .filter(|k| !k.is_empty() && !k.starts_with('#') && !k.starts_with('['))?;
     let mut table = String::new();
     let mut arrays: std::collections::BTreeMap<String, usize> = Default::default();
     for l in text[..start].lines().map(str::trim) {
@@ -150,7 +169,11 @@ fn quote_lines(m: &str) -> String {
     m.lines()
         .map(|l| {
             let n = l.chars().count();
-            if n <= 400 { l.to_string() } else { format!("{}... ({n} characters)", l.chars().take(400).collect::<String>()) }
+            if n <= 400 {
+                l.to_string()
+            } else {
+                format!("{}... ({n} characters)", l.chars().take(400).collect::<String>())
+            }
         })
         .collect::<Vec<_>>()
         .join("\n")
@@ -206,7 +229,10 @@ mod tests {
     fn a_string_enum_error_becomes_a_checked_value() {
         assert_eq!(not_one_of("invalid value: string \"c\", expected one of \"a\", \"b\""), Some(("\"c\"", "one of \"a\", \"b\"")));
         // The value may itself hold the separator: the list is the last one.
-        assert_eq!(not_one_of("invalid value: string \"x, expected one of \", expected one of \"a\""), Some(("\"x, expected one of \"", "one of \"a\"")));
+        assert_eq!(
+            not_one_of("invalid value: string \"x, expected one of \", expected one of \"a\""),
+            Some(("\"x, expected one of \"", "one of \"a\""))
+        );
         assert_eq!(not_one_of("invalid value: integer `-1`, expected u32"), None);
         assert_eq!(not_one_of("invalid value: string \"c\", expected something"), None);
     }

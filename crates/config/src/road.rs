@@ -151,7 +151,11 @@ pub fn check(r: RawRoad, classes: &[RoadClass], measured: Option<MeasuredRoad>) 
             Some(conv) => conv.phi_n0(*c),
             None if *c == RoadClass::Smooth => 0.0,
             None => *r.phi_n0_m3.get(c).ok_or_else(|| {
-                invalid(&format!("road.phi_n0_m3.{}", c.name()), "(missing)", "with convention = \"explicit\" every class of design.road_classes needs a value")
+                invalid(
+                    &format!("road.phi_n0_m3.{}", c.name()),
+                    "(missing)",
+                    "with convention = \"explicit\" every class of design.road_classes needs a value",
+                )
             })?,
         };
         num(&format!("road.phi_n0_m3.{}", c.name()), v, 0.0, 1.0, false)?;
@@ -171,7 +175,14 @@ pub fn check(r: RawRoad, classes: &[RoadClass], measured: Option<MeasuredRoad>) 
     let dx = num("road.spacing_m", r.spacing_m, 0.0, 10.0, true)?;
     // Nyquist: the grid must resolve n2, with a margin for interpolation between points.
     if dx > 1.0 / (4.0 * n2) {
-        return Err(invalid("road.spacing_m", dx, &format!("too coarse for road.n2_cycle_per_m = {n2}: must be at most 1/(4 n2) = {} m (4 points per shortest wavelength)", 1.0 / (4.0 * n2))));
+        return Err(invalid(
+            "road.spacing_m",
+            dx,
+            &format!(
+                "too coarse for road.n2_cycle_per_m = {n2}: must be at most 1/(4 n2) = {} m (4 points per shortest wavelength)",
+                1.0 / (4.0 * n2)
+            ),
+        ));
     }
     let approach = num("road.approach_m", r.approach_m, 0.0, 10_000.0, false)?;
     let lead = num("road.lead_m", r.lead_m, 0.0, 10_000.0, false)?;
@@ -215,10 +226,18 @@ pub fn check_periodogram(road: &RoadPlan, spans: &[(u32, f64)]) -> Result<(), In
 /// behind its start and beyond the bridge.
 pub fn check_vehicle_length(road: &RoadPlan, length_m: f64) -> Result<(), Invalid> {
     if length_m > road.lead_m {
-        return Err(invalid("road.lead_m", road.lead_m, &format!("must be at least the vehicle's length, {length_m:.3} m (front to rear axle), so its rear axle starts on the profile")));
+        return Err(invalid(
+            "road.lead_m",
+            road.lead_m,
+            &format!("must be at least the vehicle's length, {length_m:.3} m (front to rear axle), so its rear axle starts on the profile"),
+        ));
     }
     if length_m >= road.run_out_m {
-        return Err(invalid("road.run_out_m", road.run_out_m, &format!("must exceed the vehicle's length, {length_m:.3} m, plus the free-vibration distance")));
+        return Err(invalid(
+            "road.run_out_m",
+            road.run_out_m,
+            &format!("must exceed the vehicle's length, {length_m:.3} m, plus the free-vibration distance"),
+        ));
     }
     Ok(())
 }
@@ -261,7 +280,10 @@ mod tests {
         let small = RoadPlan { periodogram_points: 2048, ..r.clone() };
         assert!(check_periodogram(&small, &[(7, 10.0)]).unwrap_err().to_string().contains("the 1701 points of bridge 7's profile"));
         assert!(check_vehicle_length(&r, 15.0).is_ok());
-        assert!(check_vehicle_length(&r, 15.1).unwrap_err().to_string().starts_with("`road.lead_m` = 15: must be at least the vehicle's length, 15.100 m"));
+        assert!(check_vehicle_length(&r, 15.1)
+            .unwrap_err()
+            .to_string()
+            .starts_with("`road.lead_m` = 15: must be at least the vehicle's length, 15.100 m"));
         let short = RoadPlan { run_out_m: 10.0, ..r };
         assert!(check_vehicle_length(&short, 10.0).unwrap_err().to_string().starts_with("`road.run_out_m` = 10: must exceed"));
     }
@@ -272,8 +294,16 @@ mod tests {
             ("\"omega-table\"", "\"iso\"", "invalid value: string \"iso\", expected one of \"omega-table\", \"iso8608\", \"explicit\""),
             ("\"omega-table\"", "3", "invalid type: integer `3`, expected a string"),
             ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = 1e-6 }", "`road.phi_n0_m3.poor` = (missing)"),
-            ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = -1e-6, poor = 1e-6 }", "`road.phi_n0_m3.good` = -0.000001: must be a finite number in [0, 1]"),
-            ("\"omega-table\"", "\"iso8608\"\nphi_n0_m3 = { good = 1e-6 }", "`road.phi_n0_m3` = (given): is only read with convention = \"explicit\""),
+            (
+                "\"omega-table\"",
+                "\"explicit\"\nphi_n0_m3 = { good = -1e-6, poor = 1e-6 }",
+                "`road.phi_n0_m3.good` = -0.000001: must be a finite number in [0, 1]",
+            ),
+            (
+                "\"omega-table\"",
+                "\"iso8608\"\nphi_n0_m3 = { good = 1e-6 }",
+                "`road.phi_n0_m3` = (given): is only read with convention = \"explicit\"",
+            ),
             ("n1_cycle_per_m = 0.01", "n1_cycle_per_m = 5.0", "`road.n1_cycle_per_m` = 5: must be below road.n2_cycle_per_m = 3"),
             ("n2_cycle_per_m = 3.0", "n2_cycle_per_m = inf", "`road.n2_cycle_per_m` = inf"),
             ("bands = 200", "bands = 0", "`road.bands` = 0: must be an integer in [1, 1000000]"),

@@ -177,14 +177,27 @@ pub fn load(raw: &RawSource, base: &Path, ladder: &[(RoadClass, f64)], conventio
     let name = source.name();
     let file = match &raw.file {
         Some(f) if !f.trim().is_empty() => f.clone(),
-        Some(_) => return Err(file_err("", format!("must be the path of a profile file (CSV or ERD), relative to the configuration file, for road.source = \"{name}\""))),
-        None => return Err(invalid("road.file", "(missing)", &format!("road.source = \"{name}\" needs road.file, the path of a profile file (CSV or ERD), relative to the configuration file"))),
+        Some(_) => {
+            return Err(file_err(
+                "",
+                format!("must be the path of a profile file (CSV or ERD), relative to the configuration file, for road.source = \"{name}\""),
+            ))
+        }
+        None => {
+            return Err(invalid(
+                "road.file",
+                "(missing)",
+                &format!("road.source = \"{name}\" needs road.file, the path of a profile file (CSV or ERD), relative to the configuration file"),
+            ))
+        }
     };
     let path = base.join(&file);
     let format = raw.format.unwrap_or(if Format::guess(&file) == Format::Erd { FileFormat::Erd } else { FileFormat::Csv });
-    let bytes = super::parse::read_bounded(&path, super::parse::MAX_PROFILE_BYTES).map_err(|e| file_err(&file, format!("cannot read {}: {e}", path.display())))?;
+    let bytes = super::parse::read_bounded(&path, super::parse::MAX_PROFILE_BYTES)
+        .map_err(|e| file_err(&file, format!("cannot read {}: {e}", path.display())))?;
     let file_blake3 = blake3::hash(&bytes).to_hex().to_string();
-    let text = String::from_utf8(bytes).map_err(|e| file_err(&file, format!("not a text file (byte {} is not UTF-8); CSV and text ERD are read", e.utf8_error().valid_up_to())))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| file_err(&file, format!("not a text file (byte {} is not UTF-8); CSV and text ERD are read", e.utf8_error().valid_up_to())))?;
     let fmt = match format {
         FileFormat::Csv => "csv",
         FileFormat::Erd => "erd",
@@ -192,7 +205,11 @@ pub fn load(raw: &RawSource, base: &Path, ladder: &[(RoadClass, f64)], conventio
     let m = measured::read(&text, format.reader()).map_err(|e| file_err(&file, format!("read as {fmt}: {e}")))?;
     let track = raw.track.unwrap_or(1);
     if track < 1 || track as usize > m.tracks.len() {
-        return Err(invalid("road.track", track, &format!("must be a wheel track of road.file, 1 to {} ({} holds {} track(s))", m.tracks.len(), file, m.tracks.len())));
+        return Err(invalid(
+            "road.track",
+            track,
+            &format!("must be a wheel track of road.file, 1 to {} ({} holds {} track(s))", m.tracks.len(), file, m.tracks.len()),
+        ));
     }
     let track = track as usize;
     let u = m.uniform(track - 1).map_err(|e| file_err(&file, e.to_string()))?;
@@ -203,8 +220,16 @@ pub fn load(raw: &RawSource, base: &Path, ladder: &[(RoadClass, f64)], conventio
     }
     let seg = num("road.welch_segment_m", raw.welch_segment_m.unwrap_or(WELCH_SEGMENT_M), 0.0, 1e6, true)?;
     let method = Method { segment_m: seg, n_lo_cycle_per_m: lo, n_hi_cycle_per_m: hi };
-    let (c, _, _) = classify::classify(&u.elevation_m, u.spacing_m, method, ladder).map_err(|e| file_err(&file, format!("its PSD cannot be fitted: {e} (see road.fit_n_lo_cycle_per_m, road.fit_n_hi_cycle_per_m, road.welch_segment_m)")))?;
-    let class = c.paper.as_ref().map(|p| p.class).ok_or_else(|| invalid("road.convention", convention, "gives no class ladder to place the measured road in (with \"explicit\", road.phi_n0_m3 must give the classes)"))?;
+    let (c, _, _) = classify::classify(&u.elevation_m, u.spacing_m, method, ladder).map_err(|e| {
+        file_err(&file, format!("its PSD cannot be fitted: {e} (see road.fit_n_lo_cycle_per_m, road.fit_n_hi_cycle_per_m, road.welch_segment_m)"))
+    })?;
+    let class = c.paper.as_ref().map(|p| p.class).ok_or_else(|| {
+        invalid(
+            "road.convention",
+            convention,
+            "gives no class ladder to place the measured road in (with \"explicit\", road.phi_n0_m3 must give the classes)",
+        )
+    })?;
     if !c.fit.w.is_finite() || c.fit.w <= 0.0 || c.fit.w > 10.0 {
         return Err(file_err(&file, format!("the fitted waviness w = {} is outside (0, 10]: not a road PSD", c.fit.w)));
     }

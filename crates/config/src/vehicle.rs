@@ -64,7 +64,11 @@ impl TryFrom<RawVehicle> for VehiclePlan {
     fn try_from(v: RawVehicle) -> Result<Self, Invalid> {
         names(&v)?;
         if v.bodies.is_empty() || v.axles.is_empty() {
-            return Err(invalid("vehicle.bodies", format!("{} bodies, {} axles", v.bodies.len(), v.axles.len()), "a vehicle needs at least one body and one axle"));
+            return Err(invalid(
+                "vehicle.bodies",
+                format!("{} bodies, {} axles", v.bodies.len(), v.axles.len()),
+                "a vehicle needs at least one body and one axle",
+            ));
         }
         let gravity = num("vehicle.gravity_m_s2", v.gravity_m_s2, 0.0, 100.0, false)?;
         let mut bodies: Vec<Body> = Vec::new();
@@ -78,7 +82,10 @@ impl TryFrom<RawVehicle> for VehiclePlan {
                 None => None,
                 Some(_) if i == 0 => return Err(invalid(&k("pivot"), "(given)", "the first body stands on its own axles; it has no pivot")),
                 Some(p) => {
-                    let parent = bodies.iter().position(|o| o.name == p.body).ok_or_else(|| invalid(&k("pivot.body"), format!("{:?}", p.body), "must name a body declared before this one"))?;
+                    let parent = bodies
+                        .iter()
+                        .position(|o| o.name == p.body)
+                        .ok_or_else(|| invalid(&k("pivot.body"), format!("{:?}", p.body), "must name a body declared before this one"))?;
                     Some(Pivot { parent, x_m: num(&k("pivot.x_m"), p.x_m, -100.0, 100.0, false)? })
                 }
             };
@@ -123,7 +130,11 @@ impl TryFrom<RawVehicle> for VehiclePlan {
         let truck = TruckSpec { bodies, axles, gravity_m_s2: gravity };
         let m = truck.model();
         if m.stiffness_on_ground().cholesky().is_none() {
-            return Err(invalid("vehicle", format!("{:?}", v.name), "is not stable on its tyres (a body with no axle under it, or a pivot that leaves a mechanism)"));
+            return Err(invalid(
+                "vehicle",
+                format!("{:?}", v.name),
+                "is not stable on its tyres (a body with no axle under it, or a pivot that leaves a mechanism)",
+            ));
         }
         Ok(VehiclePlan { name: v.name, truck })
     }
@@ -205,7 +216,11 @@ mod tests {
             assert!(e.starts_with(want), "{to:.40}: {e}");
         }
         // A second body with no axle and no pivot, and a vehicle without axles.
-        let two = OK.replacen("[[axles]]", "[[bodies]]\nname = \"box\"\nmass_kg = 1.0\npitch_inertia_kg_m2 = 1.0\nroll_inertia_kg_m2 = 1.0\nx_m = 0.0\n[[axles]]", 1);
+        let two = OK.replacen(
+            "[[axles]]",
+            "[[bodies]]\nname = \"box\"\nmass_kg = 1.0\npitch_inertia_kg_m2 = 1.0\nroll_inertia_kg_m2 = 1.0\nx_m = 0.0\n[[axles]]",
+            1,
+        );
         assert!(vehicle(&two).unwrap_err().starts_with("`vehicle.bodies[1].pivot` = (missing)"));
         let body = OK.split("[[axles]]").next().unwrap();
         let none = body.replacen("gravity_m_s2 = 9.81\n", "gravity_m_s2 = 9.81\naxles = []\n", 1);

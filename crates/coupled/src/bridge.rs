@@ -226,7 +226,13 @@ impl ModalBridge {
         self.influence = ys.iter().map(|_| Box::new(BeamInfluence { span_m, ei_n_m2 }) as Box<dyn Line>).collect();
         self.residual = ys
             .iter()
-            .map(|_| Box::new(BeamResidual { influence: BeamInfluence { span_m, ei_n_m2 }, modes: SineLine { span_m, modes, mass_per_m }, weight: weight.clone() }) as Box<dyn Line>)
+            .map(|_| {
+                Box::new(BeamResidual {
+                    influence: BeamInfluence { span_m, ei_n_m2 },
+                    modes: SineLine { span_m, modes, mass_per_m },
+                    weight: weight.clone(),
+                }) as Box<dyn Line>
+            })
             .collect();
     }
 
@@ -235,7 +241,15 @@ impl ModalBridge {
         let omega = (1..=modes).map(|n| (n as f64 * std::f64::consts::PI / span_m).powi(2) * (ei_n_m2 / mass_per_m).sqrt()).collect();
         let a = (2.0 / (mass_per_m * span_m)).sqrt();
         let girder_phi = vec![(1..=modes).map(|n| a * (n as f64 * std::f64::consts::PI / 2.0).sin()).collect()];
-        let mut b = ModalBridge { span_m, omega, eta: vec![damping_ratio; modes], lines: Vec::new(), influence: Vec::new(), girder_phi, residual: Vec::new() };
+        let mut b = ModalBridge {
+            span_m,
+            omega,
+            eta: vec![damping_ratio; modes],
+            lines: Vec::new(),
+            influence: Vec::new(),
+            girder_phi,
+            residual: Vec::new(),
+        };
         b.set_beam_lines(&[0.0], ei_n_m2, mass_per_m);
         b
     }
@@ -277,9 +291,15 @@ impl ModalBridge {
                     let mut r = f.along(mesh, y).expect("checked above");
                     for (i, ml) in mode_lines.iter().enumerate() {
                         let wgt = girder_phi[g][i] / (omega[i] * omega[i]);
-                        for (a, b) in r.w.iter_mut().zip(&ml.w) { *a -= wgt * b; }
-                        for (a, b) in r.wx_start.iter_mut().zip(&ml.wx_start) { *a -= wgt * b; }
-                        for (a, b) in r.wx_end.iter_mut().zip(&ml.wx_end) { *a -= wgt * b; }
+                        for (a, b) in r.w.iter_mut().zip(&ml.w) {
+                            *a -= wgt * b;
+                        }
+                        for (a, b) in r.wx_start.iter_mut().zip(&ml.wx_start) {
+                            *a -= wgt * b;
+                        }
+                        for (a, b) in r.wx_end.iter_mut().zip(&ml.wx_end) {
+                            *a -= wgt * b;
+                        }
                     }
                     r
                 })

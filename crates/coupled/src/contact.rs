@@ -20,8 +20,8 @@
 //!
 //! tol = 1e-8 m x k_c per tyre: forces within it of zero count as zero.
 
-pub use super::law::ContactLaw;
 use super::integrate::{Integrator, Rk4, System};
+pub use super::law::ContactLaw;
 use super::scratch::Scratch;
 
 /// A system whose contacts have modes in `Scratch::airborne` and would-be forces in
@@ -162,7 +162,8 @@ impl Stepper {
     /// The margin on the cubic Hermite dense output of the last trial (length h) at theta.
     fn dense_margin<S: Contacts>(&mut self, sys: &S, ta: f64, h: f64, theta: f64, s: &mut Scratch) -> f64 {
         let u = theta / h;
-        let (h00, h10, h01, h11) = (1.0 - 3.0 * u * u + 2.0 * u * u * u, u - 2.0 * u * u + u * u * u, 3.0 * u * u - 2.0 * u * u * u, u * u * u - u * u);
+        let (h00, h10, h01, h11) =
+            (1.0 - 3.0 * u * u + 2.0 * u * u * u, u - 2.0 * u * u + u * u * u, 3.0 * u * u - 2.0 * u * u * u, u * u * u - u * u);
         for i in 0..self.y0.len() {
             self.dense[i] = h00 * self.y0[i] + h10 * h * self.k[0][i] + h01 * self.y1[i] + h11 * h * self.f1[i];
         }

@@ -60,7 +60,9 @@ mod tests {
     struct Osc;
     impl System for Osc {
         type Scratch = ();
-        fn dim(&self) -> usize { 2 }
+        fn dim(&self) -> usize {
+            2
+        }
         fn scratch(&self) {}
         fn rhs(&self, _t: f64, y: &[f64], dy: &mut [f64], _: &mut ()) {
             dy[0] = y[1];

@@ -26,7 +26,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::bridge::ModalBridge;
-use super::run::{check_step, peak, Crossing, CoupledError};
+use super::run::{check_step, peak, CoupledError, Crossing};
 use super::system::{road_at, SystemError};
 use vehicle::ContactKind;
 
@@ -241,12 +241,26 @@ mod tests {
             let (mut lo, mut hi) = ((i as f64 - 1.0) * h, (i as f64 + 1.0) * h);
             for _ in 0..100 {
                 let (a, c) = (hi - 0.618 * (hi - lo), lo + 0.618 * (hi - lo));
-                if fryba(p, v, zeta, modes, a) < fryba(p, v, zeta, modes, c) { lo = a } else { hi = c }
+                if fryba(p, v, zeta, modes, a) < fryba(p, v, zeta, modes, c) {
+                    lo = a
+                } else {
+                    hi = c
+                }
             }
             let exact = fryba(p, v, zeta, modes, 0.5 * (lo + hi));
             for n in ns {
                 let dt = L / v / n;
-                let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: v, approach_m: 0.0, free_vibration_s: 1.0 / f1, dt_s: dt, static_correction: false, record_history: true };
+                let c = Crossing {
+                    bridge: &b,
+                    vehicles: vec![(&force, 0.0)],
+                    profile: None,
+                    speed_m_s: v,
+                    approach_m: 0.0,
+                    free_vibration_s: 1.0 / f1,
+                    dt_s: dt,
+                    static_correction: false,
+                    record_history: true,
+                };
                 let r = crossing(&c).unwrap();
                 let w = &r.deflection_m.as_ref().unwrap()[0];
                 let e = w.iter().enumerate().map(|(j, wj)| (wj - fryba(p, v, zeta, modes, j as f64 * dt)).abs()).fold(0.0, f64::max);
@@ -254,7 +268,11 @@ mod tests {
                 peak_err.push(r.rd_m[0] / exact - 1.0);
             }
             let (oh, op) = (orders(&hist_err), orders(&peak_err.iter().map(|e| e.abs()).collect::<Vec<_>>()));
-            eprintln!("zeta {zeta}: history errors [{}] (orders {oh:.3?}); peak errors [{}] (orders {op:.3?}), exact peak {exact:.6e} m", sci(&hist_err), sci(&peak_err));
+            eprintln!(
+                "zeta {zeta}: history errors [{}] (orders {oh:.3?}); peak errors [{}] (orders {op:.3?}), exact peak {exact:.6e} m",
+                sci(&hist_err),
+                sci(&peak_err)
+            );
             // Measured (dt = 230 to 29 us): history errors 1.4e-4 .. 2.2e-6 (zeta 0), 2.7e-5 ..
             // 4.3e-7 (zeta 0.02), orders 1.96-2.00; peak errors -2.4e-5 .. -3.6e-7, orders 2.00-2.06.
             assert!(oh.iter().all(|o| (o - 2.0).abs() < 0.1), "history orders {oh:?} from {hist_err:?}");
@@ -272,8 +290,24 @@ mod tests {
     /// Newmark at dt0, dt0/2, dt0/4 and RK4 (linear law) at dt0/16 and dt0/32 on one crossing:
     /// relative peak differences and history differences (at Newmark's steps) of the governing
     /// girder (RK4's largest R_d), the extrapolated difference, and RK4's own step error.
-    fn against_rk4(b: &ModalBridge, vehicles: Vec<(&vehicle::VehicleModel, f64)>, p: &Profile, speed: f64, dt0: f64) -> (Vec<f64>, Vec<f64>, f64, f64) {
-        let cr = |dt: f64| Crossing { bridge: b, vehicles: vehicles.clone(), profile: Some(p), speed_m_s: speed, approach_m: 20.0, free_vibration_s: 0.2, dt_s: dt, static_correction: true, record_history: true };
+    fn against_rk4(
+        b: &ModalBridge,
+        vehicles: Vec<(&vehicle::VehicleModel, f64)>,
+        p: &Profile,
+        speed: f64,
+        dt0: f64,
+    ) -> (Vec<f64>, Vec<f64>, f64, f64) {
+        let cr = |dt: f64| Crossing {
+            bridge: b,
+            vehicles: vehicles.clone(),
+            profile: Some(p),
+            speed_m_s: speed,
+            approach_m: 20.0,
+            free_vibration_s: 0.2,
+            dt_s: dt,
+            static_correction: true,
+            record_history: true,
+        };
         let (rk, rk2) = (crossing_with(&cr(dt0 / 16.0), ContactLaw::Linear).unwrap(), crossing_with(&cr(dt0 / 32.0), ContactLaw::Linear).unwrap());
         let girder = (0..rk.rd_m.len()).max_by(|a, b| rk.rd_m[*a].total_cmp(&rk.rd_m[*b])).unwrap();
         let reference = rk.rd_m[girder];

@@ -132,7 +132,17 @@ impl<'a> Twins<'a> {
     /// Hands the approach over to the full system: every vehicle takes its lead's state and
     /// tyre modes, and the lead's contact events are logged for every twin (in time order).
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn expand(&self, lead: &Coupled, full: &Coupled, y_lead: &[f64], y_full: &mut [f64], s_lead: &Scratch, s_full: &mut Scratch, log_lead: ContactLog, log: &mut ContactLog) {
+    pub(super) fn expand(
+        &self,
+        lead: &Coupled,
+        full: &Coupled,
+        y_lead: &[f64],
+        y_full: &mut [f64],
+        s_lead: &Scratch,
+        s_full: &mut Scratch,
+        log_lead: ContactLog,
+        log: &mut ContactLog,
+    ) {
         let m2 = 2 * full.bridge.modes();
         for (v, &li) in full.vehicles.iter().zip(&self.of_vehicle) {
             let from = lead.vehicles[li].offset - m2;
@@ -174,7 +184,16 @@ fn static_loads(vehicles: &[(&VehicleModel, f64)]) -> Vec<(f64, f64, f64)> {
 /// (from the influence fields, from the modes). `f`, `df`, `modal` (modes long) and `fi`,
 /// `dfi` (girders long) are scratch.
 #[allow(clippy::too_many_arguments)]
-fn static_at(b: &ModalBridge, loads: &[(f64, f64, f64)], x_front: f64, f: &mut [f64], df: &mut [f64], modal: &mut [f64], fi: &mut [f64], dfi: &mut [f64]) -> (Vec<f64>, Vec<f64>) {
+fn static_at(
+    b: &ModalBridge,
+    loads: &[(f64, f64, f64)],
+    x_front: f64,
+    f: &mut [f64],
+    df: &mut [f64],
+    modal: &mut [f64],
+    fi: &mut [f64],
+    dfi: &mut [f64],
+) -> (Vec<f64>, Vec<f64>) {
     let g = b.girder_phi.len();
     let mut full = vec![0.0; g];
     modal.iter_mut().for_each(|v| *v = 0.0);
@@ -273,7 +292,12 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
     let nc = sys.contacts();
     let mut rd = vec![f64::NEG_INFINITY; g];
     let mut min_p = f64::INFINITY;
-    let mut hist = c.record_history.then(|| History { deflection_m: vec![Vec::new(); g], static_m: vec![Vec::new(); g], tyre_force_n: vec![Vec::new(); nc], ..Default::default() });
+    let mut hist = c.record_history.then(|| History {
+        deflection_m: vec![Vec::new(); g],
+        static_m: vec![Vec::new(); g],
+        tyre_force_n: vec![Vec::new(); nc],
+        ..Default::default()
+    });
     let (mut f, mut df, mut modal) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
     let deflection = |y: &[f64], k: usize| -(0..m).map(|i| b.girder_phi[k][i] * y[i]).sum::<f64>();
     let mut now = vec![0.0; g];
@@ -387,5 +411,16 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
     };
     let window = t_off - t_on;
     let airborne_fraction = if window > 0.0 { log.airborne_s / window } else { 0.0 };
-    Ok(CrossingResult { rd_m: rd, rs_m: rs, rs_modal_m: rsm, min_tyre_force_n: min_p, liftoff, airborne_fraction, separations: log.separations, contact_events: log.events, steps, history: hist })
+    Ok(CrossingResult {
+        rd_m: rd,
+        rs_m: rs,
+        rs_modal_m: rsm,
+        min_tyre_force_n: min_p,
+        liftoff,
+        airborne_fraction,
+        separations: log.separations,
+        contact_events: log.events,
+        steps,
+        history: hist,
+    })
 }

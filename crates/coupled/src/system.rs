@@ -88,7 +88,13 @@ fn flat(m: &DMatrix<f64>) -> Vec<f64> {
 impl<'a> Coupled<'a> {
     /// `vehicles`: each with the lateral position of its centre line. Fails if a contact's
     /// lateral position has no line on the bridge.
-    pub fn new(bridge: &'a ModalBridge, vehicles: &[(&VehicleModel, f64)], profile: Option<&'a Profile>, speed: f64, x0: f64) -> Result<Self, SystemError> {
+    pub fn new(
+        bridge: &'a ModalBridge,
+        vehicles: &[(&VehicleModel, f64)],
+        profile: Option<&'a Profile>,
+        speed: f64,
+        x0: f64,
+    ) -> Result<Self, SystemError> {
         let m = bridge.modes();
         let mut offset = 2 * m;
         let mut out = Vec::new();
@@ -102,7 +108,9 @@ impl<'a> Coupled<'a> {
                 let yy = y + c.y_m;
                 let line = bridge.line_at(yy).ok_or(SystemError::NoLine { y_m: yy })?;
                 let (tyre, force) = match &c.kind {
-                    ContactKind::Tyre { k, c, a } => (Some((*k, *c, a.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(i, v)| (i, *v)).collect())), 0.0),
+                    ContactKind::Tyre { k, c, a } => {
+                        (Some((*k, *c, a.iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(i, v)| (i, *v)).collect())), 0.0)
+                    }
                     ContactKind::Force { p } => (None, *p),
                 };
                 tol.push(match &c.kind {
@@ -113,8 +121,13 @@ impl<'a> Coupled<'a> {
                 behind.push(c.x_m);
                 wheels.push(Wheel { x_m: c.x_m, line, tyre, force, same_road });
             }
-            let kc: Vec<(usize, usize, f64, f64)> = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).filter(|&(i, j)| v.stiffness[(i, j)] != 0.0 || v.damping[(i, j)] != 0.0).map(|(i, j)| (i, j, v.stiffness[(i, j)], v.damping[(i, j)])).collect();
-            let minv: Vec<(usize, usize, f64)> = flat(&minv).into_iter().enumerate().filter(|(_, v)| *v != 0.0).map(|(k, v)| (k / n, k % n, v)).collect();
+            let kc: Vec<(usize, usize, f64, f64)> = (0..n)
+                .flat_map(|i| (0..n).map(move |j| (i, j)))
+                .filter(|&(i, j)| v.stiffness[(i, j)] != 0.0 || v.damping[(i, j)] != 0.0)
+                .map(|(i, j)| (i, j, v.stiffness[(i, j)], v.damping[(i, j)]))
+                .collect();
+            let minv: Vec<(usize, usize, f64)> =
+                flat(&minv).into_iter().enumerate().filter(|(_, v)| *v != 0.0).map(|(k, v)| (k / n, k % n, v)).collect();
             let rows = |ix: Vec<usize>| (0..=n).map(|i| ix.iter().filter(|r| **r < i).count()).collect::<Vec<usize>>();
             let kc_rows = rows(kc.iter().map(|e: &(usize, usize, f64, f64)| e.0).collect());
             let minv_rows = rows(minv.iter().map(|e: &(usize, usize, f64)| e.0).collect());
@@ -263,7 +276,16 @@ impl System for Coupled<'_> {
         let m = self.bridge.modes();
         let nq = self.vehicles.iter().map(|v| v.n).max().unwrap_or(0);
         let nc = self.contacts();
-        Scratch { phi: vec![0.0; m], dphi: vec![0.0; m], fq: vec![0.0; nq], p: vec![0.0; nc], p_start: vec![0.0; nc], lin: vec![0.0; nc], airborne: vec![false; nc], road: vec![(f64::NAN, 0.0, 0.0); nc] }
+        Scratch {
+            phi: vec![0.0; m],
+            dphi: vec![0.0; m],
+            fq: vec![0.0; nq],
+            p: vec![0.0; nc],
+            p_start: vec![0.0; nc],
+            lin: vec![0.0; nc],
+            airborne: vec![false; nc],
+            road: vec![(f64::NAN, 0.0, 0.0); nc],
+        }
     }
 
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64], s: &mut Scratch) {

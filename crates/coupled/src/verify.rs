@@ -34,7 +34,8 @@ pub(super) fn fryba(p: f64, v: f64, zeta: f64, modes: usize, t: f64) -> f64 {
         let q = |t: f64| pa * (big * t).sin() + pb * (big * t).cos() + (-zeta * om * t).exp() * (c1 * (wd * t).cos() + c2 * (wd * t).sin());
         let qd = |t: f64| {
             pa * big * (big * t).cos() - pb * big * (big * t).sin()
-                + (-zeta * om * t).exp() * ((-zeta * om) * (c1 * (wd * t).cos() + c2 * (wd * t).sin()) + (-c1 * wd * (wd * t).sin() + c2 * wd * (wd * t).cos()))
+                + (-zeta * om * t).exp()
+                    * ((-zeta * om) * (c1 * (wd * t).cos() + c2 * (wd * t).sin()) + (-c1 * wd * (wd * t).sin() + c2 * wd * (wd * t).cos()))
         };
         let xi = if t <= tl {
             q(t)
@@ -61,7 +62,17 @@ fn moving_force_matches_frybas_series_undamped_and_damped() {
             let force = moving_forces(&[(0.0, p)]);
             let t_max = (modes as f64 * PI / L).powi(2) * (EI / MU).sqrt();
             let dt = 2.0 * PI / t_max / 60.0;
-            let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: v, approach_m: 0.0, free_vibration_s: 1.0 / f1, dt_s: dt, static_correction: false, record_history: false };
+            let c = Crossing {
+                bridge: &b,
+                vehicles: vec![(&force, 0.0)],
+                profile: None,
+                speed_m_s: v,
+                approach_m: 0.0,
+                free_vibration_s: 1.0 / f1,
+                dt_s: dt,
+                static_correction: false,
+                record_history: false,
+            };
             let r = crossing(&c).unwrap();
             let t_end = L / v + 1.0 / f1;
             let samples = 200_000;
@@ -142,7 +153,17 @@ fn sprung_mass_matches_an_independent_solution() {
     let veh = sprung_mass(m, k, c, 9.81);
     let f1 = b.omega[0] / (2.0 * PI);
     let dt = 2e-4;
-    let cr = Crossing { bridge: &b, vehicles: vec![(&veh, 0.0)], profile: None, speed_m_s: v, approach_m: approach, free_vibration_s: 1.0 / f1, dt_s: dt, static_correction: false, record_history: false };
+    let cr = Crossing {
+        bridge: &b,
+        vehicles: vec![(&veh, 0.0)],
+        profile: None,
+        speed_m_s: v,
+        approach_m: approach,
+        free_vibration_s: 1.0 / f1,
+        dt_s: dt,
+        static_correction: false,
+        record_history: false,
+    };
     let r = crossing(&cr).unwrap();
     let t_end = (approach + L) / v + 1.0 / f1;
     let want = sprung_reference(m, k, c, v, modes, approach, t_end, dt / 4.0);
@@ -158,7 +179,17 @@ fn a_light_stiff_sprung_mass_acts_as_a_moving_force() {
     let force = moving_forces(&[(0.0, m * 9.81)]);
     let f1 = b.omega[0] / (2.0 * PI);
     let run = |veh| {
-        let c = Crossing { bridge: &b, vehicles: vec![(veh, 0.0)], profile: None, speed_m_s: v, approach_m: 2.0, free_vibration_s: 1.0 / f1, dt_s: 5e-5, static_correction: false, record_history: false };
+        let c = Crossing {
+            bridge: &b,
+            vehicles: vec![(veh, 0.0)],
+            profile: None,
+            speed_m_s: v,
+            approach_m: 2.0,
+            free_vibration_s: 1.0 / f1,
+            dt_s: 5e-5,
+            static_correction: false,
+            record_history: false,
+        };
         crossing(&c).unwrap().rd_m[0]
     };
     let (a, bf) = (run(&veh), run(&force));
@@ -212,7 +243,17 @@ fn rk4_on_the_coupled_system_converges_at_fourth_order() {
 fn a_too_coarse_time_step_is_refused() {
     let b = beam(5, 0.02);
     let force = moving_forces(&[(0.0, 1e5)]);
-    let c = Crossing { bridge: &b, vehicles: vec![(&force, 0.0)], profile: None, speed_m_s: 10.0, approach_m: 0.0, free_vibration_s: 0.1, dt_s: 0.05, static_correction: false, record_history: false };
+    let c = Crossing {
+        bridge: &b,
+        vehicles: vec![(&force, 0.0)],
+        profile: None,
+        speed_m_s: 10.0,
+        approach_m: 0.0,
+        free_vibration_s: 0.1,
+        dt_s: 0.05,
+        static_correction: false,
+        record_history: false,
+    };
     assert!(matches!(crossing(&c), Err(super::run::CoupledError::TimeStep { .. })));
 }
 
@@ -241,7 +282,17 @@ fn two_trucks_on_a_symmetric_bridge_give_a_symmetric_response() {
     let b = fe_bridge(60.0);
     let truck = vehicle::hs20().model();
     let p = rough_profile();
-    let c = Crossing { bridge: &b, vehicles: vec![(&truck, 1.83), (&truck, -1.83)], profile: Some(&p), speed_m_s: 20.0, approach_m: 10.0, free_vibration_s: 0.1, dt_s: 1e-3, static_correction: true, record_history: false };
+    let c = Crossing {
+        bridge: &b,
+        vehicles: vec![(&truck, 1.83), (&truck, -1.83)],
+        profile: Some(&p),
+        speed_m_s: 20.0,
+        approach_m: 10.0,
+        free_vibration_s: 0.1,
+        dt_s: 1e-3,
+        static_correction: true,
+        record_history: false,
+    };
     let r = crossing(&c).unwrap();
     for (g, h) in [(0, 4), (1, 3)] {
         assert!((r.rd_m[g] - r.rd_m[h]).abs() < 1e-6 * r.rd_m[g], "girders {} and {}: {} vs {}", g + 1, h + 1, r.rd_m[g], r.rd_m[h]);
@@ -256,7 +307,17 @@ fn the_impact_factor_does_not_change_when_modes_are_added() {
     let p = rough_profile();
     let im = |cutoff: f64| {
         let b = fe_bridge(cutoff);
-        let c = Crossing { bridge: &b, vehicles: vec![(&truck, 1.83)], profile: Some(&p), speed_m_s: 25.0, approach_m: 10.0, free_vibration_s: 0.1, dt_s: 4e-4, static_correction: true, record_history: false };
+        let c = Crossing {
+            bridge: &b,
+            vehicles: vec![(&truck, 1.83)],
+            profile: Some(&p),
+            speed_m_s: 25.0,
+            approach_m: 10.0,
+            free_vibration_s: 0.1,
+            dt_s: 4e-4,
+            static_correction: true,
+            record_history: false,
+        };
         let r = crossing(&c).unwrap();
         let g = 3; // girder 4 governs under lane 1
         (r.rd_m[g] - r.rs_m[g]) / r.rs_m[g]

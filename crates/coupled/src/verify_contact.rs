@@ -207,7 +207,22 @@ fn event_located_steps_converge_at_fourth_order() {
 /// location) at a very fine step. Returns the largest downward mid-span deflection and the
 /// landing times (sign changes of P_lin from negative to positive, interpolated).
 #[allow(clippy::too_many_arguments)]
-fn beam_reference(m: f64, k: f64, c: f64, v: f64, ei: f64, mu: f64, span: f64, modes: usize, approach: f64, xb: f64, hb: f64, lb: f64, t_end: f64, dt: f64) -> (f64, Vec<f64>) {
+fn beam_reference(
+    m: f64,
+    k: f64,
+    c: f64,
+    v: f64,
+    ei: f64,
+    mu: f64,
+    span: f64,
+    modes: usize,
+    approach: f64,
+    xb: f64,
+    hb: f64,
+    lb: f64,
+    t_end: f64,
+    dt: f64,
+) -> (f64, Vec<f64>) {
     let a = (2.0 / (mu * span)).sqrt();
     let om: Vec<f64> = (1..=modes).map(|n| (n as f64 * PI / span).powi(2) * (ei / mu).sqrt()).collect();
     let n = 2 * modes + 2;
@@ -267,7 +282,17 @@ fn a_sprung_mass_thrown_off_a_bump_on_a_beam_matches_an_independent_solution() {
     let veh = sprung_mass(m, k, c, G);
     let f1 = b.omega[0] / (2.0 * PI);
     let p = bump_profile(-approach - 1.0, span + 30.0, xb, hb, lb);
-    let cr = Crossing { bridge: &b, vehicles: vec![(&veh, 0.0)], profile: Some(&p), speed_m_s: v, approach_m: approach, free_vibration_s: 1.0 / f1, dt_s: 2e-4, static_correction: false, record_history: false };
+    let cr = Crossing {
+        bridge: &b,
+        vehicles: vec![(&veh, 0.0)],
+        profile: Some(&p),
+        speed_m_s: v,
+        approach_m: approach,
+        free_vibration_s: 1.0 / f1,
+        dt_s: 2e-4,
+        static_correction: false,
+        record_history: false,
+    };
     let r = crossing_with(&cr, ContactLaw::Unilateral).unwrap();
     let t_end = (approach + span) / v + 1.0 / f1;
     let (want, landings) = beam_reference(m, k, c, v, ei, mu, span, modes, approach, xb, hb, lb, t_end, 2e-6);
@@ -292,7 +317,17 @@ fn unilateral_equals_linear_bit_for_bit_where_no_wheel_separates() {
     let truck = vehicle::hs20().model();
     let b = ModalBridge::beam(20.0, 3.0e10 * 0.35, 9000.0, 0.02, 3).with_lines(&[1.1, -1.1]);
     let p = gentle_profile(4e-6);
-    let cr = Crossing { bridge: &b, vehicles: vec![(&truck, 0.0)], profile: Some(&p), speed_m_s: 25.0, approach_m: 20.0, free_vibration_s: 0.2, dt_s: 2e-3, static_correction: true, record_history: true };
+    let cr = Crossing {
+        bridge: &b,
+        vehicles: vec![(&truck, 0.0)],
+        profile: Some(&p),
+        speed_m_s: 25.0,
+        approach_m: 20.0,
+        free_vibration_s: 0.2,
+        dt_s: 2e-3,
+        static_correction: true,
+        record_history: true,
+    };
     let u = crossing_with(&cr, ContactLaw::Unilateral).unwrap();
     let l = crossing_with(&cr, ContactLaw::Linear).unwrap();
     assert!(!u.liftoff && !l.liftoff && u.separations == 0 && u.contact_events.is_empty(), "a wheel separated: min force {}", l.min_tyre_force_n);
@@ -310,10 +345,23 @@ fn on_a_very_poor_road_the_tyres_never_pull() {
     let truck = vehicle::hs20().model();
     let b = ModalBridge::beam(20.0, 3.0e10 * 0.35, 9000.0, 0.02, 3).with_lines(&[1.1, -1.1]);
     let p = gentle_profile(256e-6);
-    let cr = Crossing { bridge: &b, vehicles: vec![(&truck, 0.0)], profile: Some(&p), speed_m_s: 33.3, approach_m: 20.0, free_vibration_s: 0.2, dt_s: 2e-3, static_correction: true, record_history: true };
+    let cr = Crossing {
+        bridge: &b,
+        vehicles: vec![(&truck, 0.0)],
+        profile: Some(&p),
+        speed_m_s: 33.3,
+        approach_m: 20.0,
+        free_vibration_s: 0.2,
+        dt_s: 2e-3,
+        static_correction: true,
+        record_history: true,
+    };
     let u = crossing_with(&cr, ContactLaw::Unilateral).unwrap();
     let l = crossing_with(&cr, ContactLaw::Linear).unwrap();
-    eprintln!("very poor: linear min {:.0} N, airborne {:.3}, {} separations; unilateral airborne {:.3}, {} separations", l.min_tyre_force_n, l.airborne_fraction, l.separations, u.airborne_fraction, u.separations);
+    eprintln!(
+        "very poor: linear min {:.0} N, airborne {:.3}, {} separations; unilateral airborne {:.3}, {} separations",
+        l.min_tyre_force_n, l.airborne_fraction, l.separations, u.airborne_fraction, u.separations
+    );
     assert!(l.min_tyre_force_n < 0.0 && u.separations > 0 && u.liftoff);
     assert_eq!(u.min_tyre_force_n, 0.0);
     let h = u.history.unwrap();

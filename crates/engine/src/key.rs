@@ -82,21 +82,35 @@ pub fn content_hash(bytes: &[u8]) -> String {
 /// One reason a key differs from an earlier one.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Dirty {
-    Schema { old: u32, new: u32 },
-    Version { old: u32, new: u32 },
+    Schema {
+        old: u32,
+        new: u32,
+    },
+    Version {
+        old: u32,
+        new: u32,
+    },
     /// The stage's code changed: the fingerprint entries added, removed or changed, as
     /// `(entry, old value, new value)`.
-    Code { changes: Vec<(String, Option<String>, Option<String>)> },
-    Param { path: String, old: Option<Value>, new: Option<Value> },
-    Input { name: String, old: Option<String>, new: Option<String> },
+    Code {
+        changes: Vec<(String, Option<String>, Option<String>)>,
+    },
+    Param {
+        path: String,
+        old: Option<Value>,
+        new: Option<Value>,
+    },
+    Input {
+        name: String,
+        old: Option<String>,
+        new: Option<String>,
+    },
 }
 
 impl std::fmt::Display for Dirty {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let show = |v: &Option<Value>| v.as_ref().map_or("(absent)".to_string(), |v| v.to_string());
-        let short = |h: &Option<String>| {
-            h.as_ref().map_or("(absent)".to_string(), |h| h.chars().take(12).collect())
-        };
+        let short = |h: &Option<String>| h.as_ref().map_or("(absent)".to_string(), |h| h.chars().take(12).collect());
         match self {
             Dirty::Schema { old, new } => write!(f, "cache key schema {old} -> {new}"),
             Dirty::Version { old, new } => write!(f, "stage version bumped {old} -> {new}"),
@@ -168,8 +182,7 @@ pub fn explain(old: &Preimage, new: &Preimage) -> Vec<Dirty> {
     for (path, o, n) in value_diff("", Some(&old.params), Some(&new.params)) {
         out.push(Dirty::Param { path, old: o, new: n });
     }
-    let names: std::collections::BTreeSet<&String> =
-        old.inputs.keys().chain(new.inputs.keys()).collect();
+    let names: std::collections::BTreeSet<&String> = old.inputs.keys().chain(new.inputs.keys()).collect();
     for name in names {
         let (o, n) = (old.inputs.get(name), new.inputs.get(name));
         if o != n {
@@ -180,23 +193,16 @@ pub fn explain(old: &Preimage, new: &Preimage) -> Vec<Dirty> {
 }
 
 /// Leaf-level differences between two JSON values, as `(path, old, new)`.
-pub fn value_diff(
-    path: &str,
-    a: Option<&Value>,
-    b: Option<&Value>,
-) -> Vec<(String, Option<Value>, Option<Value>)> {
+pub fn value_diff(path: &str, a: Option<&Value>, b: Option<&Value>) -> Vec<(String, Option<Value>, Option<Value>)> {
     let join = |k: &str| if path.is_empty() { k.to_string() } else { format!("{path}.{k}") };
     match (a, b) {
         (Some(Value::Object(x)), Some(Value::Object(y))) => {
             let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
             keys.into_iter().flat_map(|k| value_diff(&join(k), x.get(k), y.get(k))).collect()
         }
-        (Some(Value::Array(x)), Some(Value::Array(y))) if x.len() == y.len() => x
-            .iter()
-            .zip(y)
-            .enumerate()
-            .flat_map(|(i, (p, q))| value_diff(&format!("{path}[{i}]"), Some(p), Some(q)))
-            .collect(),
+        (Some(Value::Array(x)), Some(Value::Array(y))) if x.len() == y.len() => {
+            x.iter().zip(y).enumerate().flat_map(|(i, (p, q))| value_diff(&format!("{path}[{i}]"), Some(p), Some(q))).collect()
+        }
         (x, y) if x == y => Vec::new(),
         (x, y) => vec![(path.to_string(), x.cloned(), y.cloned())],
     }
@@ -254,6 +260,9 @@ mod tests {
         new.sources.insert("compiler".into(), "rustc 1.96.0 (0 2026-06-01)\nbinary: rustc".into());
         let why = explain(&old, &new);
         assert_eq!(why.len(), 1, "{why:?}");
-        assert_eq!(why[0].to_string(), "crate statrs: 0.19.1 -> 0.19.0; compiler: rustc 1.95.0 (59807616e 2026-04-14) -> rustc 1.96.0 (0 2026-06-01)");
+        assert_eq!(
+            why[0].to_string(),
+            "crate statrs: 0.19.1 -> 0.19.0; compiler: rustc 1.95.0 (59807616e 2026-04-14) -> rustc 1.96.0 (0 2026-06-01)"
+        );
     }
 }

@@ -10,10 +10,10 @@ pub mod stage;
 pub mod store;
 pub mod table;
 
+pub use fingerprint::{Code, Fingerprints};
 pub use key::{Dirty, Preimage};
 pub use runner::{Mode, Pipeline, Report, State, Walk};
-pub use fingerprint::{Code, Fingerprints};
-pub use stage::{wire, Artifact, CaseSpec, Ctx, Node, Output, Stage, StageError, Wired};
 pub use shard::{CaseCount, Shard};
+pub use stage::{wire, Artifact, CaseSpec, Ctx, Node, Output, Stage, StageError, Wired};
 pub use store::{Publish, Store};
 pub use table::{Column, Table};

@@ -97,10 +97,7 @@ impl Destinations {
         let mut written = Vec::new();
         let mut walls: Vec<(String, &str, Option<f64>)> = Vec::new();
         let manifest_path = self.results.join("manifest.json");
-        let mut manifest: Manifest = std::fs::read(&manifest_path)
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok())
-            .unwrap_or_default();
+        let mut manifest: Manifest = std::fs::read(&manifest_path).ok().and_then(|b| serde_json::from_slice(&b).ok()).unwrap_or_default();
         let before = serde_json::to_vec(&manifest).unwrap_or_default();
         // Per stage of this publish, the files it publishes now: an earlier record of the same
         // stage under another name (an output since renamed or dropped) is stale.
@@ -169,9 +166,18 @@ impl Destinations {
         let manifest_path = self.results.join("manifest.json");
         let Ok(bytes) = std::fs::read(&manifest_path) else {
             // No manifest: files already there are an interrupted first publish.
-            let mut names: Vec<String> = std::fs::read_dir(&self.results).into_iter().flatten().flatten().map(|e| display(&e.path())).filter(|n| n.ends_with(".parquet") || n.ends_with(".md")).collect();
+            let mut names: Vec<String> = std::fs::read_dir(&self.results)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| display(&e.path()))
+                .filter(|n| n.ends_with(".parquet") || n.ends_with(".md"))
+                .collect();
             names.sort();
-            return names.into_iter().map(|n| format!("{n}: published without a manifest.json (an interrupted first publish): a mixed set")).collect();
+            return names
+                .into_iter()
+                .map(|n| format!("{n}: published without a manifest.json (an interrupted first publish): a mixed set"))
+                .collect();
         };
         let Ok(manifest) = serde_json::from_slice::<Manifest>(&bytes) else {
             return vec![format!("{}: not a readable manifest", display(&manifest_path))];
@@ -182,7 +188,9 @@ impl Destinations {
             // from elsewhere, find the file by its name in the results or figures directory.
             let recorded = Path::new(name);
             let path = match recorded.file_name() {
-                Some(f) if !recorded.exists() => [self.results.join(f), self.figures.join(f)].into_iter().find(|p| p.exists()).unwrap_or_else(|| recorded.to_path_buf()),
+                Some(f) if !recorded.exists() => {
+                    [self.results.join(f), self.figures.join(f)].into_iter().find(|p| p.exists()).unwrap_or_else(|| recorded.to_path_buf())
+                }
                 _ => recorded.to_path_buf(),
             };
             match std::fs::read(&path) {
@@ -215,9 +223,6 @@ fn git_state() -> (Option<String>, Option<bool>) {
             .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
     };
     let commit = run(&["rev-parse", "HEAD"]);
-    let dirty = commit
-        .as_ref()
-        .and_then(|_| run(&["status", "--porcelain", "--untracked-files=no"]))
-        .map(|s| !s.is_empty());
+    let dirty = commit.as_ref().and_then(|_| run(&["status", "--porcelain", "--untracked-files=no"])).map(|s| !s.is_empty());
     (commit, dirty)
 }

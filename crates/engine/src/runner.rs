@@ -47,9 +47,7 @@ impl<P> Pipeline<P> {
                 want.iter_mut().for_each(|w| *w = true);
                 continue;
             }
-            let i = self.index(t).ok_or_else(|| {
-                format!("unknown stage `{t}`; stages are: all, {}", self.ids().join(", "))
-            })?;
+            let i = self.index(t).ok_or_else(|| format!("unknown stage `{t}`; stages are: all, {}", self.ids().join(", ")))?;
             want[i] = true;
         }
         for i in (0..self.stages.len()).rev() {
@@ -83,15 +81,30 @@ pub enum Mode {
 #[derive(Debug, Clone)]
 pub enum State {
     Fresh,
-    Computed { wall_s: f64, cases_computed: usize, cases_cached: usize },
+    Computed {
+        wall_s: f64,
+        cases_computed: usize,
+        cases_cached: usize,
+    },
     /// Inspect mode: it would run; the reasons, or none when it never ran.
-    Stale { reasons: Vec<Dirty> },
+    Stale {
+        reasons: Vec<Dirty>,
+    },
     Missing,
     /// Its inputs are not known yet because an upstream stage must run (or failed) first.
-    Waiting { upstream: &'static str },
+    Waiting {
+        upstream: &'static str,
+    },
     Failed(String),
     /// A shard of the stage's cases was computed; no entry was written for the stage.
-    Partial { wall_s: f64, shard: Shard, cases_computed: usize, cases_cached: usize, cases_in_shard: usize, cases_total: usize },
+    Partial {
+        wall_s: f64,
+        shard: Shard,
+        cases_computed: usize,
+        cases_cached: usize,
+        cases_in_shard: usize,
+        cases_total: usize,
+    },
 }
 
 impl State {
@@ -292,23 +305,17 @@ impl<P: Sync> Walk<'_, P> {
             .outputs
             .iter()
             .map(|r| {
-                let bytes = self.store.get_object(&r.hash).map_err(|e| {
-                    format!("stage {} entry {}: output {}: {e}", entry.preimage.stage, &entry.key[..12], r.name)
-                })?;
+                let bytes = self
+                    .store
+                    .get_object(&r.hash)
+                    .map_err(|e| format!("stage {} entry {}: output {}: {e}", entry.preimage.stage, &entry.key[..12], r.name))?;
                 Ok(Artifact { record: r.clone(), bytes: Arc::new(bytes) })
             })
             .collect()
     }
 
     /// Stores objects, then the entry (last), then the ref.
-    fn commit(
-        &self,
-        pre: &Preimage,
-        key: &str,
-        outs: Vec<super::stage::Output>,
-        ctx: &Ctx,
-        t0: Instant,
-    ) -> Result<Vec<Artifact>, StageError> {
+    fn commit(&self, pre: &Preimage, key: &str, outs: Vec<super::stage::Output>, ctx: &Ctx, t0: Instant) -> Result<Vec<Artifact>, StageError> {
         let mut arts = Vec::new();
         for o in outs {
             let hash = self.store.put_object(&o.bytes)?;

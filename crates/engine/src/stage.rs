@@ -50,11 +50,7 @@ pub struct Output {
 impl Output {
     /// A table, stored as Parquet and published as `results/<file>` when `file` is given.
     pub fn table(name: &str, table: &Table, file: Option<&str>) -> Result<Self, StageError> {
-        Ok(Self {
-            name: name.to_string(),
-            bytes: table.to_parquet()?,
-            publish: file.map_or(Publish::No, |f| Publish::Results(f.to_string())),
-        })
+        Ok(Self { name: name.to_string(), bytes: table.to_parquet()?, publish: file.map_or(Publish::No, |f| Publish::Results(f.to_string())) })
     }
 }
 
@@ -287,9 +283,7 @@ impl Ctx<'_> {
         for (i, r) in computed {
             match r {
                 Ok(r) => results[i] = Some(r),
-                Err(e) if first_err.is_none() => {
-                    first_err = Some(StageError::Failed(format!("case {}: {e}", specs[i].id)))
-                }
+                Err(e) if first_err.is_none() => first_err = Some(StageError::Failed(format!("case {}: {e}", specs[i].id))),
                 Err(_) => {}
             }
         }
@@ -309,9 +303,7 @@ impl Ctx<'_> {
         }
         let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} cases, {eta} left")
-                .expect("static template")
-                .progress_chars("=> "),
+            ProgressStyle::with_template("{prefix} [{bar:40}] {pos}/{len} cases, {eta} left").expect("static template").progress_chars("=> "),
         );
         bar.set_prefix(self.stage);
         bar

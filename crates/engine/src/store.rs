@@ -150,17 +150,12 @@ impl Store {
         let path = self.object_path(hash);
         let bytes = match fs::read(&path) {
             Ok(b) => b,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return Err(StoreError::MissingObject(hash.to_string()))
-            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(StoreError::MissingObject(hash.to_string())),
             Err(e) => return Err(io(&path)(e)),
         };
         let found = content_hash(&bytes);
         if found != hash {
-            return Err(StoreError::CorruptObject {
-                hash: hash.to_string(),
-                why: format!("{} bytes hash to {}", bytes.len(), &found[..12]),
-            });
+            return Err(StoreError::CorruptObject { hash: hash.to_string(), why: format!("{} bytes hash to {}", bytes.len(), &found[..12]) });
         }
         Ok(bytes)
     }
@@ -430,7 +425,15 @@ mod tests {
     fn a_stage_entry_with_a_damaged_output_record_is_not_trusted() {
         let dir = tempfile::tempdir().unwrap();
         let s = Store::new(dir.path());
-        let pre = Preimage { schema: 1, stage: "modes".into(), stage_version: 1, code: "c".into(), params: json!({"a": 1}), sources: Default::default(), inputs: Default::default() };
+        let pre = Preimage {
+            schema: 1,
+            stage: "modes".into(),
+            stage_version: 1,
+            code: "c".into(),
+            params: json!({"a": 1}),
+            sources: Default::default(),
+            inputs: Default::default(),
+        };
         let key = pre.key(KeyKind::Stage);
         let out = OutputRecord { name: "modes".into(), hash: "ab".repeat(32), size: 3, publish: Publish::Results("modes.parquet".into()) };
         let entry = StageEntry { key: key.clone(), preimage: pre, outputs: vec![out], cases: vec![], wall_s: 0.5, integrity: String::new() };

@@ -7,10 +7,7 @@
 
 use std::io::Cursor;
 
-use polars::prelude::{
-    Column as PlColumn, DataFrame, DataType, ParquetCompression, ParquetReader, ParquetWriter,
-    SerReader, StatisticsOptions,
-};
+use polars::prelude::{Column as PlColumn, DataFrame, DataType, ParquetCompression, ParquetReader, ParquetWriter, SerReader, StatisticsOptions};
 use thiserror::Error;
 
 /// One column of values.
@@ -79,11 +76,7 @@ macro_rules! getter {
         pub fn $fn(&self, name: &str) -> Result<&[$t], TableError> {
             match self.column(name)? {
                 Column::$variant(v) => Ok(v),
-                other => Err(TableError::WrongType {
-                    name: name.to_string(),
-                    found: other.type_name(),
-                    expected: $tn,
-                }),
+                other => Err(TableError::WrongType { name: name.to_string(), found: other.type_name(), expected: $tn }),
             }
         }
     };
@@ -105,11 +98,7 @@ impl Table {
     }
 
     pub fn column(&self, name: &str) -> Result<&Column, TableError> {
-        self.columns
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, c)| c)
-            .ok_or_else(|| TableError::MissingColumn(name.to_string()))
+        self.columns.iter().find(|(n, _)| n == name).map(|(_, c)| c).ok_or_else(|| TableError::MissingColumn(name.to_string()))
     }
 
     getter!(i64s, I64, i64, "i64");
@@ -161,15 +150,9 @@ impl Table {
             let s = c.as_materialized_series();
             let col = match s.dtype() {
                 DataType::Int64 => Column::I64(s.i64().map_err(pq)?.into_no_null_iter().collect()),
-                DataType::Float64 => {
-                    Column::F64(s.f64().map_err(pq)?.into_no_null_iter().collect())
-                }
-                DataType::String => Column::Str(
-                    s.str().map_err(pq)?.iter().map(|v| v.unwrap_or_default().to_string()).collect(),
-                ),
-                DataType::Boolean => {
-                    Column::Bool(s.bool().map_err(pq)?.iter().map(|v| v.unwrap_or_default()).collect())
-                }
+                DataType::Float64 => Column::F64(s.f64().map_err(pq)?.into_no_null_iter().collect()),
+                DataType::String => Column::Str(s.str().map_err(pq)?.iter().map(|v| v.unwrap_or_default().to_string()).collect()),
+                DataType::Boolean => Column::Bool(s.bool().map_err(pq)?.iter().map(|v| v.unwrap_or_default()).collect()),
                 other => return Err(TableError::Parquet(format!("column `{name}`: type {other}"))),
             };
             t.columns.push((name, col));

@@ -69,7 +69,8 @@ pub fn derive(facts: &Facts, read: &dyn Fn(&Path) -> std::io::Result<Vec<u8>>) -
     let root = PathBuf::from(facts.metadata["workspace_root"].as_str().ok_or("cargo metadata: no workspace_root")?);
     let members = members(&facts.metadata)?;
     let locked = lock(&facts.lock)?;
-    let hash = |p: &Path| -> Result<String, String> { read(p).map(|b| blake3::hash(&b).to_hex().to_string()).map_err(|e| format!("{}: {e}", p.display())) };
+    let hash =
+        |p: &Path| -> Result<String, String> { read(p).map(|b| blake3::hash(&b).to_hex().to_string()).map_err(|e| format!("{}: {e}", p.display())) };
     let rel = |p: &Path| p.strip_prefix(&root).unwrap_or(p).to_string_lossy().replace('\\', "/");
     let mut manifests = BTreeMap::new();
     for m in members.values() {
@@ -141,7 +142,8 @@ fn members(metadata: &Value) -> Result<BTreeMap<String, Member>, String> {
                 ext.push(dep);
             }
         }
-        let include = p["metadata"]["fingerprint"]["include"].as_array().into_iter().flatten().filter_map(|f| f.as_str()).map(|f| dir.join(f)).collect();
+        let include =
+            p["metadata"]["fingerprint"]["include"].as_array().into_iter().flatten().filter_map(|f| f.as_str()).map(|f| dir.join(f)).collect();
         out.insert(name.to_string(), Member { dir, manifest, members: ws, externals: ext, include });
     }
     Ok(out)
@@ -155,7 +157,11 @@ fn lock(text: &str) -> Result<Vec<Locked>, String> {
         let name = s("name").ok_or("Cargo.lock: a package without a name")?;
         let version = s("version").ok_or("Cargo.lock: a package without a version")?;
         let value = s("checksum").or_else(|| s("source")).unwrap_or_else(|| "path".to_string());
-        let deps = p.get("dependencies").and_then(|v| v.as_array()).map(|a| a.iter().filter_map(|d| d.as_str().map(str::to_string)).collect()).unwrap_or_default();
+        let deps = p
+            .get("dependencies")
+            .and_then(|v| v.as_array())
+            .map(|a| a.iter().filter_map(|d| d.as_str().map(str::to_string)).collect())
+            .unwrap_or_default();
         out.push(Locked { name, version, value, deps });
     }
     Ok(out)

@@ -24,7 +24,8 @@ pub struct ConfidencePlan {
 pub fn check(c: RawConfidence, classes: &[RoadClass]) -> Result<ConfidencePlan, Invalid> {
     for class in classes.iter().filter(|c| **c != RoadClass::Smooth) {
         let key = format!("confidence.rsi.{}", class.name());
-        let v = c.rsi.get(class).ok_or_else(|| invalid(&key, "(missing)", "every rough class of design.road_classes needs its road surface index"))?;
+        let v =
+            c.rsi.get(class).ok_or_else(|| invalid(&key, "(missing)", "every rough class of design.road_classes needs its road surface index"))?;
         num(&key, *v, 0.0, 1000.0, true)?;
     }
     Ok(ConfidencePlan { rsi: c.rsi })

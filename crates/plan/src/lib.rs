@@ -12,14 +12,15 @@ pub mod figures;
 pub mod limits;
 pub mod statistics;
 
-pub use config::{
-    compose, profile_points, profile_x0_m, read_bounded, read_text, Bridge, Cell, ConfigError, CoupledPlan, Design, FileFormat, MeasuredRoad, ModesPlan, ReadError, RoadPlan,
-    Source, VehiclePlan, Window, MAX_FILE_BYTES, MAX_PROFILE_BYTES,
-};
 pub use confidence::ConfidencePlan;
+pub use config::{
+    compose, profile_points, profile_x0_m, read_bounded, read_text, Bridge, Cell, ConfigError, CoupledPlan, Design, FileFormat, MeasuredRoad,
+    ModesPlan, ReadError, RoadPlan, Source, VehiclePlan, Window, MAX_FILE_BYTES, MAX_PROFILE_BYTES,
+};
 pub use figures::FiguresPlan;
 pub use statistics::StatisticsPlan;
 
+use confidence::RawConfidence;
 use config::bridges::{self, RawBridge};
 use config::checker::{invalid, Invalid};
 use config::coupled::{self, RawCoupled};
@@ -29,7 +30,6 @@ use config::parse;
 use config::road::{self, RawRoad};
 use config::road_source;
 use config::vehicle::RawVehicle;
-use confidence::RawConfidence;
 use figures::RawFigures;
 use limits::{Limits, RawLimits};
 use statistics::RawStatistics;
@@ -115,10 +115,15 @@ impl Plan {
         limits.check_meshes(&bridges, &design)?;
         let vehicle_hz = vehicle.truck.model().natural_frequencies_hz().last().copied().unwrap_or(0.0);
         coupled::check_step(&coupled, road.n2_cycle_per_m, &design.speeds_kmh, vehicle_hz)?;
-        let spans: Vec<(u32, f64)> = bridges.iter().filter(|b| design.main_bridges.contains(&b.id) || design.validation_bridges.contains(&b.id)).map(|b| (b.id, b.span_m)).collect();
+        let spans: Vec<(u32, f64)> = bridges
+            .iter()
+            .filter(|b| design.main_bridges.contains(&b.id) || design.validation_bridges.contains(&b.id))
+            .map(|b| (b.id, b.span_m))
+            .collect();
         road::check_periodogram(&road, &spans)?;
         if let Some(m) = &road.measured {
-            let needs: Vec<(u32, f64, f64)> = spans.iter().map(|(id, s)| (*id, *s, (road::profile_points(&road, *s) - 1) as f64 * road.spacing_m)).collect();
+            let needs: Vec<(u32, f64, f64)> =
+                spans.iter().map(|(id, s)| (*id, *s, (road::profile_points(&road, *s) - 1) as f64 * road.spacing_m)).collect();
             road_source::check_windows(m, road::profile_x0_m(&road), &needs, design.replicates)?;
         }
         let length = vehicle.truck.model().length_m();
@@ -152,7 +157,10 @@ mod tests {
 
     #[test]
     fn errors_name_the_file_and_the_key() {
-        assert_eq!(err(&PAPER.replacen("seed = 2010", "seed = 9223372036854775808", 1)), "p.toml: `seed` = 9223372036854775808: must be at most 9223372036854775807");
+        assert_eq!(
+            err(&PAPER.replacen("seed = 2010", "seed = 9223372036854775808", 1)),
+            "p.toml: `seed` = 9223372036854775808: must be at most 9223372036854775807"
+        );
         // A string enum's error is a checked value, with the line.
         let e = err(&PAPER.replacen("convention = \"omega-table\"", "convention = \"iso\"", 1));
         assert!(e.starts_with("p.toml: `road.convention` = \"iso\": must be one of \"omega-table\", \"iso8608\", \"explicit\" (line "), "{e}");

@@ -4,8 +4,8 @@
 
 use serde::Deserialize;
 
-use config::Bridge;
 use config::checker::{invalid, Invalid};
+use config::Bridge;
 use config::Design;
 
 /// Cost model of the modal solve, from `repro bench modes` (README): 4.6 s at 26 814 DOFs,
@@ -151,15 +151,41 @@ mod tests {
 
     fn bridge(id: u32, element_length_m: f64, calibrate_like: Option<u32>) -> Bridge {
         Bridge {
-            id, span_m: 9.0, girders: 5, girder_spacing_m: 2.0, deck_width_m: 10.0, deck_thickness_m: 0.2, girder_type: "II".into(),
-            girder_area_m2: 0.2, girder_inertia_m4: 0.02, girder_depth_m: 0.9, girder_yb_m: 0.4, girder_e_pa: 3e10, deck_e_pa: 2.5e10,
-            density_kg_m3: 2400.0, poisson: 0.2, intermediate_diaphragms: 0, diaphragm_thickness_m: 0.25, diaphragm_clearance_m: 0.15,
-            barrier_mass_kg_per_m: 0.0, element_length_m, element_width_m: 1.0, calibrate_f1_hz: None, calibrate_like,
+            id,
+            span_m: 9.0,
+            girders: 5,
+            girder_spacing_m: 2.0,
+            deck_width_m: 10.0,
+            deck_thickness_m: 0.2,
+            girder_type: "II".into(),
+            girder_area_m2: 0.2,
+            girder_inertia_m4: 0.02,
+            girder_depth_m: 0.9,
+            girder_yb_m: 0.4,
+            girder_e_pa: 3e10,
+            deck_e_pa: 2.5e10,
+            density_kg_m3: 2400.0,
+            poisson: 0.2,
+            intermediate_diaphragms: 0,
+            diaphragm_thickness_m: 0.25,
+            diaphragm_clearance_m: 0.15,
+            barrier_mass_kg_per_m: 0.0,
+            element_length_m,
+            element_width_m: 1.0,
+            calibrate_f1_hz: None,
+            calibrate_like,
         }
     }
 
     fn design(speeds_kmh: Vec<f64>) -> Design {
-        Design { main_bridges: vec![1], validation_bridges: vec![], load_cases: vec![1, 2], speeds_kmh, road_classes: vec![RoadClass::Good], replicates: 10 }
+        Design {
+            main_bridges: vec![1],
+            validation_bridges: vec![],
+            load_cases: vec![1, 2],
+            speeds_kmh,
+            road_classes: vec![RoadClass::Good],
+            replicates: 10,
+        }
     }
 
     #[test]

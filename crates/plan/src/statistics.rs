@@ -42,7 +42,6 @@ pub struct StatisticsPlan {
     pub bootstrap_level: f64,
 }
 
-
 impl TryFrom<RawStatistics> for StatisticsPlan {
     type Error = Invalid;
 
@@ -62,7 +61,15 @@ impl TryFrom<RawStatistics> for StatisticsPlan {
         if !(bootstrap_level.is_finite() && bootstrap_level > 0.0 && bootstrap_level < 1.0) {
             return Err(invalid("statistics.bootstrap_level", bootstrap_level, "must be a finite number in (0, 1)"));
         }
-        Ok(StatisticsPlan { intervals: s.intervals as usize, level, fit: s.fit, interval_scheme: s.interval_scheme, min_expected, bootstrap_resamples: s.bootstrap_resamples as usize, bootstrap_level })
+        Ok(StatisticsPlan {
+            intervals: s.intervals as usize,
+            level,
+            fit: s.fit,
+            interval_scheme: s.interval_scheme,
+            min_expected,
+            bootstrap_resamples: s.bootstrap_resamples as usize,
+            bootstrap_level,
+        })
     }
 }
 

@@ -15,8 +15,7 @@ pub enum RoadClass {
 }
 
 impl RoadClass {
-    pub const ROUGH: [RoadClass; 5] =
-        [RoadClass::VeryGood, RoadClass::Good, RoadClass::Average, RoadClass::Poor, RoadClass::VeryPoor];
+    pub const ROUGH: [RoadClass; 5] = [RoadClass::VeryGood, RoadClass::Good, RoadClass::Average, RoadClass::Poor, RoadClass::VeryPoor];
 
     /// The name used in tables and keys, e.g. `very_good`.
     pub fn name(self) -> &'static str {

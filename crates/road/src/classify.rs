@@ -99,7 +99,8 @@ impl Fit {
 
 /// Least squares of log2 G against log2(n / 0.1) over lo <= n <= hi.
 pub fn fit(n: &[f64], g: &[f64], lo: f64, hi: f64) -> Result<Fit, ClassifyError> {
-    let pts: Vec<(f64, f64)> = n.iter().zip(g).filter(|(n, g)| **n >= lo && **n <= hi && **g > 0.0).map(|(n, g)| (libm::log2(n / ISO_N0), libm::log2(*g))).collect();
+    let pts: Vec<(f64, f64)> =
+        n.iter().zip(g).filter(|(n, g)| **n >= lo && **n <= hi && **g > 0.0).map(|(n, g)| (libm::log2(n / ISO_N0), libm::log2(*g))).collect();
     let k = pts.len();
     if k == 0 && n.iter().any(|n| *n >= lo && *n <= hi) {
         return Err(ClassifyError::Flat { lo, hi });

@@ -34,10 +34,22 @@ pub const INIT_M: f64 = 11.0;
 #[allow(non_snake_case)]
 fn golden_car() -> (Matrix4<f64>, Vector4<f64>) {
     let A = Matrix4::new(
-        0.0, 1.0, 0.0, 0.0, //
-        -K2, -C, K2, C, //
-        0.0, 0.0, 0.0, 1.0, //
-        K2 / MU, C / MU, -(K1 + K2) / MU, -C / MU,
+        0.0,
+        1.0,
+        0.0,
+        0.0, //
+        -K2,
+        -C,
+        K2,
+        C, //
+        0.0,
+        0.0,
+        0.0,
+        1.0, //
+        K2 / MU,
+        C / MU,
+        -(K1 + K2) / MU,
+        -C / MU,
     );
     let B = Vector4::new(0.0, 0.0, 0.0, K1 / MU);
     (A, B)

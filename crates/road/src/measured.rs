@@ -64,7 +64,11 @@ pub enum Format {
 impl Format {
     /// `erd` for a `.erd` file name (any case), `csv` otherwise.
     pub fn guess(name: &str) -> Format {
-        if name.to_ascii_lowercase().ends_with(".erd") { Format::Erd } else { Format::Csv }
+        if name.to_ascii_lowercase().ends_with(".erd") {
+            Format::Erd
+        } else {
+            Format::Csv
+        }
     }
 }
 
@@ -134,11 +138,16 @@ pub fn read_csv(text: &str) -> Result<Measured, ReadError> {
     let Some((hline, header)) = rows.next() else { return Err(ReadError::TooShort(0)) };
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
     if !(2..=3).contains(&cols.len()) {
-        return Err(at(hline, format!("header has {} column(s): expected x_<unit> and one or two elevation columns (e.g. x_m,elevation_m)", cols.len())));
+        return Err(at(
+            hline,
+            format!("header has {} column(s): expected x_<unit> and one or two elevation columns (e.g. x_m,elevation_m)", cols.len()),
+        ));
     }
     let split_unit = |c: &str| c.rsplit_once('_').map(|(n, u)| (n.to_string(), u.to_string()));
     let xs = match split_unit(cols[0]) {
-        Some((n, u)) if n == "x" => unit_scale(&u, true).ok_or_else(|| at(hline, format!("column {:?}: unknown distance unit {u:?} (m, mm, cm, km, in, ft, mi)", cols[0])))?,
+        Some((n, u)) if n == "x" => {
+            unit_scale(&u, true).ok_or_else(|| at(hline, format!("column {:?}: unknown distance unit {u:?} (m, mm, cm, km, in, ft, mi)", cols[0])))?
+        }
         _ => return Err(at(hline, format!("first column {:?}: expected x_<unit>, e.g. x_m", cols[0]))),
     };
     let mut tracks = Vec::new();
@@ -240,11 +249,15 @@ pub fn read_erd(text: &str) -> Result<Measured, ReadError> {
     let xs = unit_scale(&xunit, true).ok_or_else(|| at(end, format!("XUNITS {xunit:?}: unknown distance unit (m, mm, cm, km, in, ft, mi)")))?;
     let mut factor = Vec::new();
     for (k, u) in units.iter().enumerate() {
-        let s = unit_scale(u, false).ok_or_else(|| at(end, format!("UNITSNAM {u:?} of channel {}: unknown elevation unit (m, mm, cm, in, ft)", k + 1)))?;
+        let s = unit_scale(u, false)
+            .ok_or_else(|| at(end, format!("UNITSNAM {u:?} of channel {}: unknown elevation unit (m, mm, cm, in, ft)", k + 1)))?;
         factor.push(s * scale[k]);
     }
     let mut tracks: Vec<Track> = (0..nchan)
-        .map(|k| Track { name: names.get(k).cloned().unwrap_or_else(|| format!("track{}", k + 1)), elevation_m: Vec::with_capacity(npts.min(1 << 20)) })
+        .map(|k| Track {
+            name: names.get(k).cloned().unwrap_or_else(|| format!("track{}", k + 1)),
+            elevation_m: Vec::with_capacity(npts.min(1 << 20)),
+        })
         .collect();
     let mut count = 0usize;
     let mut last_line = end;
@@ -341,7 +354,11 @@ fn centred_slope(elevation_m: &[f64], spacing_m: f64) -> Vec<f64> {
     (0..points)
         .map(|j| {
             let (a, b) = (j.saturating_sub(1), (j + 1).min(points - 1));
-            if a == b { 0.0 } else { (elevation_m[b] - elevation_m[a]) / ((b - a) as f64 * spacing_m) }
+            if a == b {
+                0.0
+            } else {
+                (elevation_m[b] - elevation_m[a]) / ((b - a) as f64 * spacing_m)
+            }
         })
         .collect()
 }
@@ -372,7 +389,11 @@ impl Uniform {
                 }
                 let i = (s.floor().max(0.0) as usize).min(n.saturating_sub(2));
                 let t = (s - i as f64).clamp(0.0, 1.0);
-                if n == 1 { z[0] } else { z[i] + t * (z[i + 1] - z[i]) }
+                if n == 1 {
+                    z[0]
+                } else {
+                    z[i] + t * (z[i + 1] - z[i])
+                }
             })
             .collect();
         let slope = centred_slope(&elevation_m, spacing_m);
@@ -496,7 +517,10 @@ mod tests {
 
     #[test]
     fn a_window_is_the_file_exactly_on_its_grid_and_interpolated_off_it() {
-        let m = read_csv(&(0..101).fold("x_m,elevation_m\n".to_string(), |s, j| format!("{s}{},{}\n", -2.5 + j as f64 * 0.05, ((j * j) % 17) as f64 * 1e-3))).unwrap();
+        let m = read_csv(
+            &(0..101).fold("x_m,elevation_m\n".to_string(), |s, j| format!("{s}{},{}\n", -2.5 + j as f64 * 0.05, ((j * j) % 17) as f64 * 1e-3)),
+        )
+        .unwrap();
         let u = m.uniform(0).unwrap();
         // On the grid: the samples themselves, bit for bit.
         let w = u.window(u.x0_m + 7.0 * u.spacing_m, 0.05, 40);

@@ -25,12 +25,7 @@ pub fn periodogram(r: &[f64], dx: f64) -> (Vec<f64>, Vec<f64>) {
 /// Least-squares fit of ln G = ln phi(n0) - w ln(n / n0) over lo <= n <= hi.
 /// Returns (w, phi(n0)); Eq. (4) has w = 2.
 pub fn fit_power_law(n: &[f64], g: &[f64], lo: f64, hi: f64) -> (f64, f64) {
-    let pts: Vec<(f64, f64)> = n
-        .iter()
-        .zip(g)
-        .filter(|(n, g)| **n >= lo && **n <= hi && **g > 0.0)
-        .map(|(n, g)| ((n / N0).ln(), g.ln()))
-        .collect();
+    let pts: Vec<(f64, f64)> = n.iter().zip(g).filter(|(n, g)| **n >= lo && **n <= hi && **g > 0.0).map(|(n, g)| ((n / N0).ln(), g.ln())).collect();
     let k = pts.len() as f64;
     let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
     let (mx, my) = (sx / k, sy / k);

@@ -67,11 +67,8 @@ pub fn evaluate(spec: &ProfileSpec, theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
     }
     let dn = psd.dn();
     let a = psd.n_k(0);
-    let b: Vec<Complex64> = (0..n)
-        .map(|k| polar(psd.amplitude(k), theta[k] + 2.0 * PI * k as f64 * dn * spec.x0_m))
-        .collect();
-    let db: Vec<Complex64> =
-        (0..n).map(|k| b[k] * Complex64::new(0.0, 2.0 * PI * psd.n_k(k))).collect();
+    let b: Vec<Complex64> = (0..n).map(|k| polar(psd.amplitude(k), theta[k] + 2.0 * PI * k as f64 * dn * spec.x0_m)).collect();
+    let db: Vec<Complex64> = (0..n).map(|k| b[k] * Complex64::new(0.0, 2.0 * PI * psd.n_k(k))).collect();
     let sums = chirp_z(&[b, db], dn * spec.spacing_m, j);
     let carrier: Vec<Complex64> = (0..j).map(|jj| polar(1.0, 2.0 * PI * a * (spec.x0_m + jj as f64 * spec.spacing_m))).collect();
     let elevation = (0..j).map(|jj| (carrier[jj] * sums[0][jj]).re).collect();

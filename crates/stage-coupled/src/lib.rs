@@ -79,7 +79,14 @@ enum ProfileKey {
         spacing_m: f64,
         points: usize,
     },
-    Window { file_blake3: String, track: usize, start_m: f64, x0_m: f64, spacing_m: f64, points: usize },
+    Window {
+        file_blake3: String,
+        track: usize,
+        start_m: f64,
+        x0_m: f64,
+        spacing_m: f64,
+        points: usize,
+    },
 }
 
 impl ProfileKey {
@@ -96,7 +103,14 @@ impl ProfileKey {
                 spacing_m: s.spacing_m,
                 points: s.points,
             },
-            RoadSpec::Window(w) => ProfileKey::Window { file_blake3: w.file_blake3.clone(), track: w.track, start_m: w.start_m, x0_m: w.x0_m, spacing_m: w.spacing_m, points: w.points },
+            RoadSpec::Window(w) => ProfileKey::Window {
+                file_blake3: w.file_blake3.clone(),
+                track: w.track,
+                start_m: w.start_m,
+                x0_m: w.x0_m,
+                spacing_m: w.spacing_m,
+                points: w.points,
+            },
         }
     }
 }
@@ -132,7 +146,15 @@ fn spec_row(t: &Table, i: usize, data: Option<&Arc<Uniform>>) -> Result<(RoadSpe
     let source = if t.column("source").is_ok() { t.strs("source")?[i].clone() } else { "synthetic".to_string() };
     if source == "file" {
         let data = data.ok_or_else(|| StageError::failed("a file road's specs without the profiles stage's road artifact"))?;
-        let w = WindowSpec { file_blake3: t.strs("file_blake3")?[i].clone(), track: k("track")? as usize, start_m: f("start_m")?, x0_m: f("x0_m")?, spacing_m: f("spacing_m")?, points: k("points")? as usize, data: data.clone() };
+        let w = WindowSpec {
+            file_blake3: t.strs("file_blake3")?[i].clone(),
+            track: k("track")? as usize,
+            start_m: f("start_m")?,
+            x0_m: f("x0_m")?,
+            spacing_m: f("spacing_m")?,
+            points: k("points")? as usize,
+            data: data.clone(),
+        };
         return Ok((RoadSpec::Window(w), seed));
     }
     let w = if t.column("w").is_ok() { f("w")? } else { PAPER_W };
@@ -152,7 +174,6 @@ impl Stage for Coupled {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "profiles"];
-
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let truck = plan.truck.model();
@@ -174,10 +195,13 @@ impl Stage for Coupled {
             .map(|&(b, lc)| {
                 let r = (|| {
                     let t = |n: &str| ctx.table("modes", &format!("{n}_b{b}"));
-                    let data = read_bridge(&t("deck")?, &t("girders")?, &t("spectrum")?).map_err(|e| StageError::failed(format!("bridge {b}: {e}")))?;
-                    let mb = modal_bridge(&plan.settings, &data, &truck, &plan.settings.lanes(lc)).map_err(|e| StageError::failed(format!("bridge {b}, load case {lc}: {e}")))?;
+                    let data =
+                        read_bridge(&t("deck")?, &t("girders")?, &t("spectrum")?).map_err(|e| StageError::failed(format!("bridge {b}: {e}")))?;
+                    let mb = modal_bridge(&plan.settings, &data, &truck, &plan.settings.lanes(lc))
+                        .map_err(|e| StageError::failed(format!("bridge {b}, load case {lc}: {e}")))?;
                     // The step against this bridge's modes, once, before any crossing starts.
-                    check_step(&mb, &[(&truck, 0.0)], plan.settings.dt_s).map_err(|e| StageError::failed(format!("bridge {b}: coupled.dt_s = {}: {e}", plan.settings.dt_s)))?;
+                    check_step(&mb, &[(&truck, 0.0)], plan.settings.dt_s)
+                        .map_err(|e| StageError::failed(format!("bridge {b}: coupled.dt_s = {}: {e}", plan.settings.dt_s)))?;
                     let h = |n: &str| ctx.input_hash("modes", &format!("{n}_b{b}")).map(str::to_string);
                     Ok((mb, BridgeHashes { deck: h("deck")?, girders: h("girders")?, spectrum: h("spectrum")? }))
                 })();
@@ -196,7 +220,16 @@ impl Stage for Coupled {
             let (spec, seed) = spec_row(&specs, row, data.as_ref())?;
             let (_, bridge_hashes) = &bridges[&(c.bridge, c.load_case)];
             let profile = ProfileKey::of(&spec, seed);
-            let key = CaseKey { case: id.clone(), bridge: bridge_hashes, load_case: c.load_case, lanes: plan.settings.lanes(c.load_case), speed_kmh: c.speed_kmh, profile, truck: &plan.truck, settings: &plan.settings };
+            let key = CaseKey {
+                case: id.clone(),
+                bridge: bridge_hashes,
+                load_case: c.load_case,
+                lanes: plan.settings.lanes(c.load_case),
+                speed_kmh: c.speed_kmh,
+                profile,
+                truck: &plan.truck,
+                settings: &plan.settings,
+            };
             case_specs.push(CaseSpec::new(id, &key)?);
             profiles.push((spec, seed));
         }
@@ -208,12 +241,16 @@ impl Stage for Coupled {
             run_case(&plan.settings, mb, &truck, c, &profile)
         })?;
         // The whole history of one crossing, for figures and users.
-        let hi = cases.iter().position(|c| c.id() == plan.history_case).ok_or_else(|| StageError::failed("coupled.history_case is not a case of the design"))?;
+        let hi = cases
+            .iter()
+            .position(|c| c.id() == plan.history_case)
+            .ok_or_else(|| StageError::failed("coupled.history_case is not a case of the design"))?;
         let hc = &cases[hi];
         let (spec, seed) = &profiles[hi];
         let profile = study::profile_of(spec, *seed, &case_specs[hi].id);
         let (mb, _) = &bridges[&(hc.bridge, hc.load_case)];
-        let r = study::crossing::run(&plan.settings, mb, &truck, &plan.settings.lanes(hc.load_case), &profile, hc.speed_kmh / 3.6, true).map_err(|e| StageError::failed(format!("history case {}: {e}", hc.id())))?;
+        let r = study::crossing::run(&plan.settings, mb, &truck, &plan.settings.lanes(hc.load_case), &profile, hc.speed_kmh / 3.6, true)
+            .map_err(|e| StageError::failed(format!("history case {}: {e}", hc.id())))?;
         let history = r.history.ok_or_else(|| StageError::failed("the history case recorded no history"))?;
         Ok(vec![
             Output::table("coupled", &table(&cases, &results), Some("coupled.parquet"))?,
@@ -239,7 +276,15 @@ pub fn history_table(h: &History) -> Table {
 /// One crossing of the study.
 pub fn run_case(s: &Settings, mb: &ModalBridge, truck: &VehicleModel, c: &Cell, profile: &Profile) -> Result<CaseResult, StageError> {
     let r = study::crossing::run(s, mb, truck, &s.lanes(c.load_case), profile, c.speed_kmh / 3.6, false).map_err(StageError::failed)?;
-    Ok(CaseResult { rd_m: r.rd_m, rs_m: r.rs_m, rs_modal_m: r.rs_modal_m, min_tyre_force_n: r.min_tyre_force_n, liftoff: r.liftoff, airborne_fraction: r.airborne_fraction, separations: r.separations as u64 })
+    Ok(CaseResult {
+        rd_m: r.rd_m,
+        rs_m: r.rs_m,
+        rs_modal_m: r.rs_modal_m,
+        min_tyre_force_n: r.min_tyre_force_n,
+        liftoff: r.liftoff,
+        airborne_fraction: r.airborne_fraction,
+        separations: r.separations as u64,
+    })
 }
 
 fn table(cases: &[Cell], results: &[CaseResult]) -> Table {
@@ -309,7 +354,8 @@ mod tests {
         let matched = RoadSpec::Synthetic(ProfileSpec { psd: Psd { w: 1.98, ..psd }, x0_m: -215.0, spacing_m: 0.05, points: 5437 });
         assert!(serde_json::to_string(&ProfileKey::of(&matched, 2010)).unwrap().contains(r#""bands":1000,"w":1.98,"x0_m""#));
         let data = Arc::new(Uniform { x0_m: -300.0, spacing_m: 0.05, elevation_m: vec![0.0; 12001], resampled: false, gaps: Vec::new() });
-        let w = RoadSpec::Window(WindowSpec { file_blake3: "ab".into(), track: 1, start_m: -120.5, x0_m: -215.0, spacing_m: 0.05, points: 5437, data });
+        let w =
+            RoadSpec::Window(WindowSpec { file_blake3: "ab".into(), track: 1, start_m: -120.5, x0_m: -215.0, spacing_m: 0.05, points: 5437, data });
         let json = serde_json::to_string(&ProfileKey::of(&w, 2010)).unwrap();
         assert_eq!(json, r#"{"file_blake3":"ab","track":1,"start_m":-120.5,"x0_m":-215.0,"spacing_m":0.05,"points":5437}"#);
     }

@@ -62,7 +62,10 @@ pub fn solve(plan: &Params, b: &Bridge, scale: Option<f64>) -> Result<Solved, St
     let cutoff_hz = m.cutoff_hz / scale.unwrap_or(1.0).sqrt();
     let req = Request { cutoff_hz, min_modes: m.min_modes, max_modes: m.max_modes, shift: 0.0, tol: m.tolerance };
     let ms = modes(&model, &req).map_err(|e| match e {
-        EigenError::NoConvergence { .. } => fail(&format!("{e} (modes.min_modes = {}, modes.max_modes = {}, bridges element_length_m = {})", m.min_modes, m.max_modes, b.element_length_m)),
+        EigenError::NoConvergence { .. } => fail(&format!(
+            "{e} (modes.min_modes = {}, modes.max_modes = {}, bridges element_length_m = {})",
+            m.min_modes, m.max_modes, b.element_length_m
+        )),
         _ => fail(&e),
     })?;
     let f1_index = ms.iter().position(|m| m.kind == ModeKind::VerticalBending && m.half_waves == 1).ok_or_else(|| {
@@ -74,13 +77,22 @@ pub fn solve(plan: &Params, b: &Bridge, scale: Option<f64>) -> Result<Solved, St
 
 /// The stiffness scale of each bridge from the model's own f1 (before any cut-off correction).
 fn scales(plan: &Params, solved: &[Solved]) -> Result<Vec<f64>, StageError> {
-    let f1 = |id: u32| solved.iter().find(|s| s.id == id).map(|s| s.modes[s.f1_index].freq_hz).ok_or_else(|| StageError::failed(format!("bridge {id} was not solved")));
+    let f1 = |id: u32| {
+        solved
+            .iter()
+            .find(|s| s.id == id)
+            .map(|s| s.modes[s.f1_index].freq_hz)
+            .ok_or_else(|| StageError::failed(format!("bridge {id} was not solved")))
+    };
     plan.bridges
         .iter()
         .map(|b| match (b.calibrate_f1_hz, b.calibrate_like) {
             (Some(target), _) => Ok((target / f1(b.id)?).powi(2)),
             (None, Some(r)) => {
-                let target = plan.bridge(r).and_then(|rb| rb.calibrate_f1_hz).ok_or_else(|| StageError::failed(format!("bridge {}: calibrate_like = {r} has no calibrate_f1_hz", b.id)))?;
+                let target = plan
+                    .bridge(r)
+                    .and_then(|rb| rb.calibrate_f1_hz)
+                    .ok_or_else(|| StageError::failed(format!("bridge {}: calibrate_like = {r} has no calibrate_f1_hz", b.id)))?;
                 Ok((target / f1(r)?).powi(2))
             }
             _ => Ok(1.0),
@@ -97,11 +109,8 @@ pub fn compute(plan: &Params) -> Result<(Vec<Solved>, Vec<f64>), StageError> {
     let scale = scales(plan, &solved)?;
     // A softened bridge (scale < 1) has more modes below the cut-off: solve it again for them.
     // Mode shapes and f1 do not depend on the cut-off, so the scales stay as they are.
-    let again: Vec<(usize, Result<Solved, StageError>)> = (0..bridges.len())
-        .into_par_iter()
-        .filter(|&i| scale[i] < 1.0)
-        .map(|i| (i, solve(plan, &bridges[i], Some(scale[i]))))
-        .collect();
+    let again: Vec<(usize, Result<Solved, StageError>)> =
+        (0..bridges.len()).into_par_iter().filter(|&i| scale[i] < 1.0).map(|i| (i, solve(plan, &bridges[i], Some(scale[i])))).collect();
     for (i, s) in again {
         solved[i] = s?;
     }
@@ -118,7 +127,6 @@ impl Stage for Modes {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &[];
-
 
     fn run(&self, plan: &Params, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let (solved, scale) = compute(plan)?;
@@ -138,13 +146,27 @@ impl Stage for Modes {
     fn summary(&self, outputs: &[Artifact]) -> Vec<String> {
         let Some(a) = outputs.iter().find(|a| a.record.name == "f1") else { return Vec::new() };
         let Ok(t) = Table::from_parquet(&a.bytes) else { return Vec::new() };
-        let (Ok(b), Ok(fm), Ok(ft), Ok(k), Ok(kind), Ok(n)) = (t.i64s("bridge"), t.f64s("f1_model_hz"), t.f64s("f1_target_hz"), t.f64s("stiffness_scale"), t.strs("first_mode_kind"), t.i64s("f1_mode")) else {
+        let (Ok(b), Ok(fm), Ok(ft), Ok(k), Ok(kind), Ok(n)) = (
+            t.i64s("bridge"),
+            t.f64s("f1_model_hz"),
+            t.f64s("f1_target_hz"),
+            t.f64s("stiffness_scale"),
+            t.strs("first_mode_kind"),
+            t.i64s("f1_mode"),
+        ) else {
             return Vec::new();
         };
         (0..t.height())
             .map(|i| {
-                let target = if ft[i].is_nan() { "no target".to_string() } else { format!("Table 1 {:.2} Hz ({:+.1} %)", ft[i], (fm[i] / ft[i] - 1.0) * 100.0) };
-                format!("bridge {}: f1 of the model {:.2} Hz (mode {}; mode 1 is {}), {target}, stiffness scale {:.3}", b[i], fm[i], n[i], kind[i], k[i])
+                let target = if ft[i].is_nan() {
+                    "no target".to_string()
+                } else {
+                    format!("Table 1 {:.2} Hz ({:+.1} %)", ft[i], (fm[i] / ft[i] - 1.0) * 100.0)
+                };
+                format!(
+                    "bridge {}: f1 of the model {:.2} Hz (mode {}; mode 1 is {}), {target}, stiffness scale {:.3}",
+                    b[i], fm[i], n[i], kind[i], k[i]
+                )
             })
             .collect()
     }
@@ -195,7 +217,12 @@ fn deck_table(s: &Solved, scale: f64) -> Table {
     let ny = mesh.ys.len();
     let mut cols: [Vec<f64>; 5] = Default::default();
     let (mut field, mut ix, mut iy) = (vec![], vec![], vec![]);
-    let fields = s.modes.iter().enumerate().map(|(i, m)| (i as i64 + 1, &m.shape, 1.0)).chain(s.influence.iter().enumerate().map(|(g, u)| (-(g as i64) - 1, u, 1.0 / scale)));
+    let fields = s
+        .modes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| (i as i64 + 1, &m.shape, 1.0))
+        .chain(s.influence.iter().enumerate().map(|(g, u)| (-(g as i64) - 1, u, 1.0 / scale)));
     for (id, u, k) in fields {
         let d = DeckField::from_dofs(mesh, u);
         for n in 0..mesh.nodes() {

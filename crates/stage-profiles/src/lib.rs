@@ -51,7 +51,6 @@ impl Stage for Profiles {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &[];
 
-
     fn run(&self, plan: &Params, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let cases = cells(&plan.design);
         if cases.is_empty() {
@@ -66,7 +65,10 @@ impl Stage for Profiles {
         if let Some(m) = plan.road.measured.as_ref().filter(|m| m.source == Source::File) {
             let u = &m.profile;
             let n = u.elevation_m.len();
-            let t = Table::new().with("x0_m", Column::F64(vec![u.x0_m; n])).with("spacing_m", Column::F64(vec![u.spacing_m; n])).with("elevation_m", Column::F64(u.elevation_m.clone()));
+            let t = Table::new()
+                .with("x0_m", Column::F64(vec![u.x0_m; n]))
+                .with("spacing_m", Column::F64(vec![u.spacing_m; n]))
+                .with("elevation_m", Column::F64(u.elevation_m.clone()));
             out.push(Output::table("road", &t, None)?);
         }
         Ok(out)
@@ -80,14 +82,17 @@ fn psd_of(plan: &Params, s: &RoadSpec) -> (Psd, f64, f64, usize) {
         RoadSpec::Synthetic(p) => (p.psd, p.x0_m, p.spacing_m, p.points),
         RoadSpec::Window(w) => {
             let r = &plan.road;
-            let psd = r.measured.as_ref().map_or(Psd { phi_n0: 0.0, n1: r.n1_cycle_per_m, n2: r.n2_cycle_per_m, bands: r.bands, w: 2.0 }, |m| m.matched_psd(r.n1_cycle_per_m, r.n2_cycle_per_m, r.bands));
+            let psd = r.measured.as_ref().map_or(Psd { phi_n0: 0.0, n1: r.n1_cycle_per_m, n2: r.n2_cycle_per_m, bands: r.bands, w: 2.0 }, |m| {
+                m.matched_psd(r.n1_cycle_per_m, r.n2_cycle_per_m, r.bands)
+            });
             (psd, w.x0_m, w.spacing_m, w.points)
         }
     }
 }
 
 fn specs_table(plan: &Params, cases: &[Cell], road_specs: &[RoadSpec]) -> Table {
-    let specs: Vec<ProfileSpec> = road_specs.iter().map(|s| psd_of(plan, s)).map(|(psd, x0_m, spacing_m, points)| ProfileSpec { psd, x0_m, spacing_m, points }).collect();
+    let specs: Vec<ProfileSpec> =
+        road_specs.iter().map(|s| psd_of(plan, s)).map(|(psd, x0_m, spacing_m, points)| ProfileSpec { psd, x0_m, spacing_m, points }).collect();
     let f = |g: fn(&ProfileSpec) -> f64| Column::F64(specs.iter().map(g).collect());
     let t = Table::new()
         .with("case", Column::Str(cases.iter().map(Cell::id).collect()))
@@ -195,8 +200,7 @@ fn stats_table(plan: &Params, cases: &[Cell], specs: &[RoadSpec]) -> Table {
     let mut rows = Vec::new();
     for class in &classes {
         let idx: Vec<usize> = (0..cases.len()).filter(|&i| cases[i].class == *class).collect();
-        let mut profiles: Vec<Profile> =
-            idx.par_iter().map(|&i| profile_of(&specs[i], plan.seed, &cases[i].id())).collect();
+        let mut profiles: Vec<Profile> = idx.par_iter().map(|&i| profile_of(&specs[i], plan.seed, &cases[i].id())).collect();
         let psd = psd_of(plan, &specs[idx[0]]).0;
         if let RoadSpec::Window(w) = &specs[idx[0]] {
             let z = &w.data.elevation_m;
@@ -212,7 +216,16 @@ fn stats_table(plan: &Params, cases: &[Cell], specs: &[RoadSpec]) -> Table {
         let s = if psd.phi_n0 > 0.0 {
             class_stats(&profiles, plan.road.periodogram_points, psd.n1, psd.n2)
         } else {
-            ClassStats { profiles: profiles.len(), measured_variance: 0.0, variance_se: 0.0, mean: 0.0, exponent: f64::NAN, fitted_phi_n0: 0.0, fit_lo: f64::NAN, fit_hi: f64::NAN }
+            ClassStats {
+                profiles: profiles.len(),
+                measured_variance: 0.0,
+                variance_se: 0.0,
+                mean: 0.0,
+                exponent: f64::NAN,
+                fitted_phi_n0: 0.0,
+                fit_lo: f64::NAN,
+                fit_hi: f64::NAN,
+            }
         };
         rows.push((class.name().to_string(), psd, s, None));
     }

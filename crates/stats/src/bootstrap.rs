@@ -106,10 +106,12 @@ mod tests {
     fn a_constant_sample_gives_a_zero_width_interval() {
         let x = [0.25; 20];
         let cases = vec![(0..20).collect::<Vec<_>>()];
-        let draws: Vec<Vec<f64>> = (0..200).map(|k| {
-            let idx = resample(&cases, &mut stream(1, "bootstrap", &k.to_string()));
-            vec![mean(&idx.iter().map(|&i| x[i]).collect::<Vec<_>>())]
-        }).collect();
+        let draws: Vec<Vec<f64>> = (0..200)
+            .map(|k| {
+                let idx = resample(&cases, &mut stream(1, "bootstrap", &k.to_string()));
+                vec![mean(&idx.iter().map(|&i| x[i]).collect::<Vec<_>>())]
+            })
+            .collect();
         assert_eq!(intervals(&draws, &[0.25], 0.9), vec![(0.25, 0.25)]);
     }
 
@@ -166,14 +168,18 @@ mod tests {
         let mut covered = 0;
         for s in 0..studies {
             let mut r = stream(3, "bootstrap-data", &s.to_string());
-            let x: Vec<f64> = (0..n).map(|_| {
-                let (u1, u2) = (uniform(&mut r).max(1e-300), uniform(&mut r));
-                1.0 + (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-            }).collect();
-            let draws: Vec<Vec<f64>> = (0..resamples).map(|k| {
-                let idx = resample(&cases, &mut stream(3, "bootstrap", &format!("{s}/{k}")));
-                vec![mean(&idx.iter().map(|&i| x[i]).collect::<Vec<_>>())]
-            }).collect();
+            let x: Vec<f64> = (0..n)
+                .map(|_| {
+                    let (u1, u2) = (uniform(&mut r).max(1e-300), uniform(&mut r));
+                    1.0 + (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+                })
+                .collect();
+            let draws: Vec<Vec<f64>> = (0..resamples)
+                .map(|k| {
+                    let idx = resample(&cases, &mut stream(3, "bootstrap", &format!("{s}/{k}")));
+                    vec![mean(&idx.iter().map(|&i| x[i]).collect::<Vec<_>>())]
+                })
+                .collect();
             let (lo, hi) = intervals(&draws, &[mean(&x)], 0.9)[0];
             covered += (lo <= 1.0 && 1.0 <= hi) as usize;
         }

@@ -68,7 +68,13 @@ pub fn chi_square(x: &[f64], d: &Dist, n: usize, scheme: Intervals, level: f64, 
     }
     let edges: Vec<f64> = match scheme {
         Intervals::EqualWidth => (0..=n).map(|i| lo + (hi - lo) * i as f64 / n as f64).collect(),
-        Intervals::EqualProbability => (0..=n).map(|i| match i { 0 => f64::NEG_INFINITY, i if i == n => f64::INFINITY, i => d.quantile(i as f64 / n as f64) }).collect(),
+        Intervals::EqualProbability => (0..=n)
+            .map(|i| match i {
+                0 => f64::NEG_INFINITY,
+                i if i == n => f64::INFINITY,
+                i => d.quantile(i as f64 / n as f64),
+            })
+            .collect(),
     };
     let mut observed = vec![0usize; n];
     for v in x {
@@ -77,7 +83,15 @@ pub fn chi_square(x: &[f64], d: &Dist, n: usize, scheme: Intervals, level: f64, 
         observed[i] += 1;
     }
     let total = x.len() as f64;
-    let cdf = |e: f64| if e == f64::NEG_INFINITY { 0.0 } else if e == f64::INFINITY { 1.0 } else { d.cdf(e) };
+    let cdf = |e: f64| {
+        if e == f64::NEG_INFINITY {
+            0.0
+        } else if e == f64::INFINITY {
+            1.0
+        } else {
+            d.cdf(e)
+        }
+    };
     let expected: Vec<f64> = (0..n)
         .map(|i| {
             let a = if i == 0 { 0.0 } else { cdf(edges[i]) };
@@ -91,7 +105,19 @@ pub fn chi_square(x: &[f64], d: &Dist, n: usize, scheme: Intervals, level: f64, 
         return Err(ChiSquareError::MergedAway { left: k, min_expected });
     }
     // Eq. (9).
-    let chi2 = observed.iter().zip(&expected).map(|(o, e)| if *e > 0.0 { (*o as f64 - e).powi(2) / e } else if *o > 0 { f64::INFINITY } else { 0.0 }).sum();
+    let chi2 = observed
+        .iter()
+        .zip(&expected)
+        .map(|(o, e)| {
+            if *e > 0.0 {
+                (*o as f64 - e).powi(2) / e
+            } else if *o > 0 {
+                f64::INFINITY
+            } else {
+                0.0
+            }
+        })
+        .sum();
     Ok(ChiSquare { chi2, threshold: threshold(level, k - 3), observed, expected, edges, intervals: k })
 }
 
@@ -134,8 +160,8 @@ fn merge(o: Vec<usize>, e: Vec<f64>, edges: Vec<f64>, min: f64) -> (Vec<usize>, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rng::{stream, uniform};
     use crate::dist::{fit, Family, FitMethod};
+    use rng::{stream, uniform};
 
     #[test]
     fn the_papers_threshold_is_chi2_099_with_7_dof() {

@@ -93,7 +93,13 @@ impl Dist {
     pub fn cdf(&self, x: f64) -> f64 {
         match self.law() {
             Ok(Law::Normal(d)) => d.cdf(x),
-            Ok(Law::LogNormal(d)) => if x <= 0.0 { 0.0 } else { d.cdf(x) },
+            Ok(Law::LogNormal(d)) => {
+                if x <= 0.0 {
+                    0.0
+                } else {
+                    d.cdf(x)
+                }
+            }
             Ok(Law::Gumbel(d)) => d.cdf(x),
             Err(_) => f64::NAN,
         }
@@ -115,7 +121,13 @@ impl Dist {
     pub fn pdf(&self, x: f64) -> f64 {
         match self.law() {
             Ok(Law::Normal(d)) => d.pdf(x),
-            Ok(Law::LogNormal(d)) => if x <= 0.0 { 0.0 } else { d.pdf(x) },
+            Ok(Law::LogNormal(d)) => {
+                if x <= 0.0 {
+                    0.0
+                } else {
+                    d.pdf(x)
+                }
+            }
             Ok(Law::Gumbel(d)) => d.pdf(x),
             Err(_) => f64::NAN,
         }
@@ -215,7 +227,11 @@ mod tests {
 
     #[test]
     fn cdfs_and_quantiles_are_inverse_and_match_closed_forms() {
-        for d in [Dist { family: Family::Normal, a: 0.4, b: 0.2 }, Dist { family: Family::LogNormal, a: -1.0, b: 0.5 }, Dist { family: Family::ExtremeI, a: 0.3, b: 0.1 }] {
+        for d in [
+            Dist { family: Family::Normal, a: 0.4, b: 0.2 },
+            Dist { family: Family::LogNormal, a: -1.0, b: 0.5 },
+            Dist { family: Family::ExtremeI, a: 0.3, b: 0.1 },
+        ] {
             for p in [0.01, 0.25, 0.5, 0.9, 0.99] {
                 assert!((d.cdf(d.quantile(p)) - p).abs() < 1e-9, "{d:?} {p}");
             }

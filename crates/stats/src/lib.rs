@@ -7,5 +7,5 @@ pub mod dist;
 pub mod method;
 
 pub use chisq::{chi_square, ChiSquare, ChiSquareError};
-pub use dist::{fit, Dist, FitError, Family};
+pub use dist::{fit, Dist, Family, FitError};
 pub use method::{FitMethod, Intervals};

@@ -96,8 +96,12 @@ pub fn read_bridge(deck: &Table, girders: &Table, spectrum: &Table) -> Result<Br
     }
     let girder_iy: Vec<usize> = girders.i64s("iy")?.iter().map(|v| *v as usize).collect();
     let freq_hz = spectrum.f64s("freq_hz")?.to_vec();
-    let modes = (1..=freq_hz.len() as i64).map(|m| fields.remove(&m).ok_or_else(|| CrossingError::Modes(format!("mode {m} missing from the deck table")))).collect::<Result<_, _>>()?;
-    let influence = (1..=girder_iy.len() as i64).map(|g| fields.remove(&-g).ok_or_else(|| CrossingError::Modes(format!("influence field of girder {g} missing")))).collect::<Result<_, _>>()?;
+    let modes = (1..=freq_hz.len() as i64)
+        .map(|m| fields.remove(&m).ok_or_else(|| CrossingError::Modes(format!("mode {m} missing from the deck table"))))
+        .collect::<Result<_, _>>()?;
+    let influence = (1..=girder_iy.len() as i64)
+        .map(|g| fields.remove(&-g).ok_or_else(|| CrossingError::Modes(format!("influence field of girder {g} missing"))))
+        .collect::<Result<_, _>>()?;
     let mesh = Mesh { xs, ys, girder_iy, diaphragm_ix: Vec::new() };
     Ok(BridgeData { mesh, freq_hz, modes, influence })
 }
@@ -115,12 +119,21 @@ pub fn modal_bridge(s: &Settings, data: &BridgeData, vehicle: &VehicleModel, cen
         }
     }
     let omega = data.freq_hz.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-    ModalBridge::from_fields(&data.mesh, omega, vec![s.damping_ratio; data.freq_hz.len()], &data.modes, &data.influence, &ys).map_err(|e| CrossingError::Lanes(format!("{e} (coupled.lane_centres_m)")))
+    ModalBridge::from_fields(&data.mesh, omega, vec![s.damping_ratio; data.freq_hz.len()], &data.modes, &data.influence, &ys)
+        .map_err(|e| CrossingError::Lanes(format!("{e} (coupled.lane_centres_m)")))
 }
 
 /// Runs one crossing: `vehicle` in each lane of `centres`, all at `speed_m_s`, over `profile`
 /// (the same under every wheel).
-pub fn run(s: &Settings, bridge: &ModalBridge, vehicle: &VehicleModel, centres: &[f64], profile: &Profile, speed_m_s: f64, record_history: bool) -> Result<CrossingResult, CrossingError> {
+pub fn run(
+    s: &Settings,
+    bridge: &ModalBridge,
+    vehicle: &VehicleModel,
+    centres: &[f64],
+    profile: &Profile,
+    speed_m_s: f64,
+    record_history: bool,
+) -> Result<CrossingResult, CrossingError> {
     let f1 = bridge.omega[0] / (2.0 * std::f64::consts::PI);
     let free_s = s.free_vibration_periods / f1;
     let end_m = bridge.span_m + vehicle.length_m() + speed_m_s * free_s;

@@ -11,9 +11,9 @@
 use std::sync::Arc;
 
 use config::{profile_points, profile_x0_m, RoadPlan, Source, Window};
+use rng::{stream, uniform};
 use road::measured::Uniform;
 use road::{synthesize, Profile, ProfileSpec, Psd, RoadClass};
-use rng::{stream, uniform};
 
 use super::Cell;
 
@@ -77,7 +77,15 @@ pub fn spec_of(road: &RoadPlan, cell: &Cell, span_m: f64, seed: u64) -> RoadSpec
                     u.x0_m + i as f64 * u.spacing_m
                 }
             };
-            RoadSpec::Window(WindowSpec { file_blake3: m.file_blake3.clone(), track: m.track, start_m, x0_m: base.x0_m, spacing_m: base.spacing_m, points: base.points, data: m.profile.clone() })
+            RoadSpec::Window(WindowSpec {
+                file_blake3: m.file_blake3.clone(),
+                track: m.track,
+                start_m,
+                x0_m: base.x0_m,
+                spacing_m: base.spacing_m,
+                points: base.points,
+                data: m.profile.clone(),
+            })
         }
         _ => RoadSpec::Synthetic(ProfileSpec { psd: m.matched_psd(road.n1_cycle_per_m, road.n2_cycle_per_m, road.bands), ..base }),
     }

@@ -62,13 +62,20 @@ impl VehicleModel {
                 rhs += a * (*k * uc);
             }
         }
-        let q = if self.dofs() == 0 { DVector::zeros(0) } else {
+        let q = if self.dofs() == 0 {
+            DVector::zeros(0)
+        } else {
             self.stiffness_on_ground().cholesky().expect("a vehicle on its tyres is stable").solve(&rhs)
         };
-        let p = self.contacts.iter().zip(u).map(|(c, uc)| match &c.kind {
-            ContactKind::Tyre { k, a, .. } => k * (uc - a.dot(&q)),
-            ContactKind::Force { p } => *p,
-        }).collect();
+        let p = self
+            .contacts
+            .iter()
+            .zip(u)
+            .map(|(c, uc)| match &c.kind {
+                ContactKind::Tyre { k, a, .. } => k * (uc - a.dot(&q)),
+                ContactKind::Force { p } => *p,
+            })
+            .collect();
         (q, p)
     }
 

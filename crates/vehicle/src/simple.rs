@@ -23,6 +23,11 @@ pub fn sprung_mass(mass_kg: f64, stiffness_n_per_m: f64, damping_ns_per_m: f64, 
         stiffness: DMatrix::zeros(1, 1),
         damping: DMatrix::zeros(1, 1),
         gravity: DVector::from_element(1, -mass_kg * gravity_m_s2),
-        contacts: vec![Contact { x_m: 0.0, y_m: 0.0, kind: ContactKind::Tyre { k: stiffness_n_per_m, c: damping_ns_per_m, a: DVector::from_element(1, 1.0) }, axle: 1 }],
+        contacts: vec![Contact {
+            x_m: 0.0,
+            y_m: 0.0,
+            kind: ContactKind::Tyre { k: stiffness_n_per_m, c: damping_ns_per_m, a: DVector::from_element(1, 1.0) },
+            axle: 1,
+        }],
     }
 }

@@ -91,7 +91,12 @@ impl TruckSpec {
         let mut next = 0;
         let mut rows: Vec<Rows> = Vec::new();
         for b in &self.bodies {
-            let own_z = if b.pivot.is_none() { next += 1; Some(unit(next - 1)) } else { None };
+            let own_z = if b.pivot.is_none() {
+                next += 1;
+                Some(unit(next - 1))
+            } else {
+                None
+            };
             let pitch = unit(next);
             let roll = unit(next + 1);
             next += 2;
@@ -109,7 +114,9 @@ impl TruckSpec {
         let mut m = DMatrix::zeros(n, n);
         let mut g = DVector::zeros(n);
         for (b, r) in self.bodies.iter().zip(&rows) {
-            m += &r.z * r.z.transpose() * b.mass_kg + &r.pitch * r.pitch.transpose() * b.pitch_inertia_kg_m2 + &r.roll * r.roll.transpose() * b.roll_inertia_kg_m2;
+            m += &r.z * r.z.transpose() * b.mass_kg
+                + &r.pitch * r.pitch.transpose() * b.pitch_inertia_kg_m2
+                + &r.roll * r.roll.transpose() * b.roll_inertia_kg_m2;
             g -= &r.z * (b.mass_kg * self.gravity_m_s2);
         }
         let (mut k, mut c) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
@@ -128,7 +135,12 @@ impl TruckSpec {
                 let delta = &body.z + &body.pitch * (a.x_m - xb) + &body.roll * y - &wheel;
                 k += &delta * delta.transpose() * a.suspension_stiffness_n_per_m;
                 c += &delta * delta.transpose() * a.suspension_damping_ns_per_m;
-                contacts.push(Contact { x_m: a.x_m - x_front, y_m: y, kind: ContactKind::Tyre { k: a.tyre_stiffness_n_per_m, c: a.tyre_damping_ns_per_m, a: wheel }, axle: i + 1 });
+                contacts.push(Contact {
+                    x_m: a.x_m - x_front,
+                    y_m: y,
+                    kind: ContactKind::Tyre { k: a.tyre_stiffness_n_per_m, c: a.tyre_damping_ns_per_m, a: wheel },
+                    axle: i + 1,
+                });
             }
         }
         VehicleModel { mass: m, stiffness: k, damping: c, gravity: g, contacts }
@@ -143,13 +155,28 @@ impl TruckSpec {
 pub fn hs20() -> TruckSpec {
     let (l1, l2, l4, l5, l6, b) = (1.698, 2.569, 2.283, 2.215, 2.338, 1.1);
     let axle = |name: &str, body, x_m, mass_kg: f64, ks, cs, kt| Axle {
-        name: name.into(), body, x_m, mass_kg, roll_inertia_kg_m2: mass_kg * b * b / 3.0, half_track_m: b,
-        suspension_stiffness_n_per_m: ks, suspension_damping_ns_per_m: cs, tyre_stiffness_n_per_m: kt, tyre_damping_ns_per_m: 2000.0,
+        name: name.into(),
+        body,
+        x_m,
+        mass_kg,
+        roll_inertia_kg_m2: mass_kg * b * b / 3.0,
+        half_track_m: b,
+        suspension_stiffness_n_per_m: ks,
+        suspension_damping_ns_per_m: cs,
+        tyre_stiffness_n_per_m: kt,
+        tyre_damping_ns_per_m: 2000.0,
     };
     TruckSpec {
         bodies: vec![
             Body { name: "tractor".into(), mass_kg: 2612.0, pitch_inertia_kg_m2: 2022.0, roll_inertia_kg_m2: 8544.0, x_m: 0.0, pivot: None },
-            Body { name: "trailer".into(), mass_kg: 26113.0, pitch_inertia_kg_m2: 33153.0, roll_inertia_kg_m2: 181216.0, x_m: -(l5 + l6), pivot: Some(Pivot { parent: 0, x_m: -l5 }) },
+            Body {
+                name: "trailer".into(),
+                mass_kg: 26113.0,
+                pitch_inertia_kg_m2: 33153.0,
+                roll_inertia_kg_m2: 181216.0,
+                x_m: -(l5 + l6),
+                pivot: Some(Pivot { parent: 0, x_m: -l5 }),
+            },
         ],
         axles: vec![
             axle("front", 0, l1, 490.0, 242604.0, 2190.0, 875082.0),
