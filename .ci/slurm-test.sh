@@ -10,13 +10,13 @@
 #    array, an assembly job, chained by afterok); waits for the
 #    assembly job (bounded); results/ and figures/ must be byte-identical to a plain local
 #    `repro run all` of the same design into another cache (every Parquet, PNG and REPORT.md;
-#    manifest.json is compared without its provenance field wall_s and with the run directory
+#    manifest.json is compared with the run directory
 #    removed from the recorded figure paths).
 # 4. Interrupted shard: a heavier design (configs/reduced.toml with more replicates), `scancel`
 #    of array task 1 mid-run, then `repro slurm --tasks 1 --submit`; the results must again be
 #    byte-identical to a local run, and no case computed twice (counted from the jobs' output).
 #
-# Uses the release binary that `cargo test --release` built (target/release/repro, honouring
+# Uses the release binary that `cargo test --release --workspace` built (target/release/repro, honouring
 # CARGO_TARGET_DIR). SLURM_TEST_KEEP=1 keeps the temporary directory.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -168,7 +168,7 @@ local_run() {
         || { cat "$T/$1.log"; die "local run $1 failed"; }
     LOCAL_S=$(since "$t0")
 }
-# compare A B: every published file byte for byte; manifest.json without wall_s.
+# compare A B: every published file byte for byte; manifest.json up to the run directory.
 compare() {
     local a="$T/$1" b="$T/$2" n=0 f
     (cd "$a" && find results figures -type f | sort) > "$T/files-$1"
@@ -177,14 +177,14 @@ compare() {
     while read -r f; do
         if [ "$(basename "$f")" = manifest.json ]; then
             # Figures outside the results directory are recorded by their absolute path.
-            cmp -s <(sed -E -e 's/"wall_s":[^,}]*//g' -e "s|$a/||g" "$a/$f") <(sed -E -e 's/"wall_s":[^,}]*//g' -e "s|$b/||g" "$b/$f") \
-                || die "$f differs beyond wall_s and the run directory"
+            cmp -s <(sed -e "s|$a/||g" "$a/$f") <(sed -e "s|$b/||g" "$b/$f") \
+                || die "$f differs beyond the run directory"
         else
             cmp "$a/$f" "$b/$f" || die "$f differs between $1 and $2"
         fi
         n=$((n + 1))
     done < "$T/files-$1"
-    say "$1 = $2: $n files byte-identical ($(grep -c '\.parquet$' "$T/files-$1") Parquet, $(grep -c '\.png$' "$T/files-$1") PNG, REPORT.md; manifest.json without wall_s and the run directory)"
+    say "$1 = $2: $n files byte-identical ($(grep -c '\.parquet$' "$T/files-$1") Parquet, $(grep -c '\.png$' "$T/files-$1") PNG, REPORT.md; manifest.json up to the run directory)"
 }
 # counts LOG: "computed cached in_shard total" from a shard's coupled line.
 counts() {

@@ -51,7 +51,7 @@ fn each_layer_depends_only_on_the_layers_below() {
         let physics = PHYSICS.to_vec();
         Some(match pkg {
             p if PHYSICS.contains(&p) => physics,
-            "repro-engine" => vec!["repro-rng"],
+            "repro-engine" => vec![],
             "repro-fingerprint" => vec![],
             "repro-config" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng"],
             "repro-study" => {
