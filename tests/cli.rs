@@ -1,10 +1,8 @@
 //! The real `repro` binary in a temporary directory: what a user sees.
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::{files, Dir, Out};
+use crate::common::{files, Dir, Out};
 
 const SMALL: &str = r#"
 seed = 7
@@ -547,7 +545,7 @@ set = { "coupled.no_such_key" = "x" }
     let at = |v: &str, m: &str| (0..table.height()).find(|&i| variant[i] == v && metric[i] == m).map(|i| value[i]).unwrap();
     assert!(at("damping 0.05", "mean IM, poor") < at("base", "mean IM, poor"), "more damping, smaller IM");
     assert_eq!(at("merged intervals", "mean IM, poor"), at("base", "mean IM, poor"), "statistics do not change the impact factors");
-    let (w, h, ink) = common::inspect::inspect(&d.read("figures/sensitivity.png")).unwrap();
+    let (w, h, ink) = crate::common::inspect::inspect(&d.read("figures/sensitivity.png")).unwrap();
     assert!(w > 0 && h > 0 && ink > 0.01);
     let md = String::from_utf8(d.read("results/SENSITIVITY.md")).unwrap();
     assert!(md.contains("mean IM grows with road class") && md.contains("Not run: variant \"not a key\""), "{md}");
@@ -579,7 +577,7 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
     ];
     for (f, size) in want {
         let bytes = a.read(&format!("figures/{f}"));
-        let (w, h, ink) = common::inspect::inspect(&bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let (w, h, ink) = crate::common::inspect::inspect(&bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert_eq!((w, h), size, "{f}");
         assert!(ink > 0.01, "{f} is blank: {ink}");
         assert_eq!(bytes, b.read(&format!("figures/{f}")), "{f} differs between runs");
@@ -722,7 +720,7 @@ fn road_summarises_a_measured_profile() {
     assert!((j["proposed_im"].as_f64().unwrap() - 6.0 * 0.33).abs() < 1e-12, "{j}");
     assert_eq!(j["iri"]["segments"].as_array().unwrap().len(), 6, "{j}");
     assert!(j["iri"]["overall_m_per_km"].as_f64().unwrap() > 1.0);
-    let (w, h, ink) = common::inspect::inspect(&d.read("fig/road.png")).unwrap();
+    let (w, h, ink) = crate::common::inspect::inspect(&d.read("fig/road.png")).unwrap();
     assert!(w == 900 && h == 3 * 380 && ink > 0.02, "{w} {h} {ink}");
     // The same profile as ERD (two channels, mm, scale factor 0.001 on integer micrometres).
     let text = repro::road::sample::csv();

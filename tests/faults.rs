@@ -5,12 +5,11 @@
 //! are byte-identical to an undisturbed run's.
 
 use std::collections::BTreeMap;
-mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::{files, Dir, Out};
+use crate::common::{files, Dir, Out};
 use std::time::{Duration, Instant};
 
 const BASE: &str = include_str!("data/faults.toml");

@@ -1,11 +1,9 @@
 //! The study on a measured road (`[road] source = "file" | "matched"`): windows of the file,
 //! matched synthesis, the keys, and the errors. Reduced designs: seconds.
 
-mod common;
-
 use std::path::PathBuf;
 
-use common::Dir;
+use crate::common::Dir;
 use repro::plan::Plan;
 use repro::road::classify::{self, ISO_N0};
 use repro::road::measured::{self, Format};

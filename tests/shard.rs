@@ -2,13 +2,12 @@
 //! the cluster relies on (atomic entries, verified reads), on the real binary and store.
 
 use std::collections::BTreeSet;
-mod common;
 
 use std::path::Path;
 
 use std::process::Command;
 
-use common::{files, Dir, Out};
+use crate::common::{files, Dir, Out};
 
 use repro::engine::store::Lookup;
 use repro::engine::Store;

@@ -1,11 +1,8 @@
 //! The small versions of the convergence studies, asserted with the suite (seconds); the full
 //! ones print the README's tables: `cargo run --release --example studies -- approach|dt|contact|probe`.
 
-#[path = "common/studies.rs"]
-mod studies;
-
+use crate::common::studies::*;
 use repro::road::RoadClass;
-use studies::*;
 
 #[test]
 fn a_longer_approach_than_the_default_changes_the_mean_im_by_less_than_2_percent() {

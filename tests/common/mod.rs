@@ -2,6 +2,7 @@
 #![allow(dead_code)] // each test binary uses its own part of it
 
 pub mod inspect;
+pub mod studies;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

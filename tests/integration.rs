@@ -1,0 +1,16 @@
+//! The integration tests, one binary (the workspace links polars once for all of them): the real
+//! `repro` in temporary directories, the engine on test stages, the fingerprints, the layers.
+//! Each file of `tests/` is a module; `cargo test --release --test integration -- cli::` runs one.
+
+mod common;
+
+mod calculix;
+mod cli;
+mod config_props;
+mod engine;
+mod faults;
+mod fingerprint;
+mod layers;
+mod road_source;
+mod shard;
+mod studies;
