@@ -30,8 +30,16 @@ fn main() {
         .map(|k| format!("{k}={}", env(k).replace('\x1f', " ")))
         .collect::<Vec<_>>()
         .join("\n");
+    // Files outside src/ that a package includes: their edits must rerun this script too.
+    let meta: serde_json::Value = serde_json::from_str(&metadata).expect("cargo metadata prints JSON");
+    for pkg in meta["packages"].as_array().into_iter().flatten() {
+        let dir = Path::new(pkg["manifest_path"].as_str().unwrap_or("")).parent().unwrap_or(Path::new("")).to_path_buf();
+        for f in pkg["metadata"]["fingerprint"]["include"].as_array().into_iter().flatten().filter_map(|f| f.as_str()) {
+            println!("cargo:rerun-if-changed={}", dir.join(f).display());
+        }
+    }
     let facts = repro_fingerprint::Facts {
-        metadata: serde_json::from_str(&metadata).expect("cargo metadata prints JSON"),
+        metadata: meta,
         lock: std::fs::read_to_string(Path::new(&env("CARGO_MANIFEST_DIR")).join("Cargo.lock")).expect("Cargo.lock is readable"),
         compiler,
         build,
@@ -39,5 +47,4 @@ fn main() {
     let table = repro_fingerprint::derive(&facts, &|p| std::fs::read(p)).unwrap_or_else(|e| panic!("code fingerprints: {e}"));
     let out = Path::new(&env("OUT_DIR")).join("fingerprints.rs");
     std::fs::write(out, repro_fingerprint::render(&table)).expect("OUT_DIR is writable");
-    println!("cargo:rustc-env=REPRO_RUSTC_VERSION={}", facts.compiler.lines().next().unwrap_or(""));
 }

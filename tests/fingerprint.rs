@@ -50,6 +50,17 @@ fn stale(a: &Table, b: &Table) -> BTreeSet<&'static str> {
 const ALL: [&str; 8] = ["modes", "profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"];
 const STATISTICS: [&str; 5] = ["impact", "distribution", "confidence", "figures", "report"];
 
+/// Each stage names the package its type is in: its fingerprint is the code it runs.
+#[test]
+fn every_stage_names_its_own_package() {
+    let pipeline = repro::stages::pipeline();
+    for id in pipeline.ids() {
+        let node = pipeline.stage(id).unwrap();
+        let krate = node.type_name().split("::").next().unwrap();
+        assert_eq!(krate, node.package().replace('-', "_"), "stage {id}: {} declares package {}", node.type_name(), node.package());
+    }
+}
+
 /// The compiled-in table is the one the facts of this checkout give: the build derived it.
 #[test]
 fn the_built_table_is_this_checkouts() {
@@ -96,6 +107,21 @@ fn an_edit_reruns_exactly_the_stages_that_link_the_crate() {
         stale(&base, &edited("crates/stage-coupled/src/lib.rs")),
         set(&["coupled", "impact", "distribution", "confidence", "figures", "report"])
     );
+    // Every other crate, as the README's table says.
+    for (file, want) in [
+        ("crates/engine/src/store.rs", ALL.to_vec()),
+        ("crates/rng/src/lib.rs", ALL.to_vec()),
+        ("crates/config/src/design.rs", vec!["profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"]),
+        ("crates/study/src/profile.rs", vec!["profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"]),
+        ("crates/codes/src/lib.rs", vec!["profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"]),
+        ("crates/coupled/src/run.rs", vec!["profiles", "coupled", "impact", "distribution", "confidence", "figures", "report"]),
+        ("crates/plan/src/limits.rs", STATISTICS.to_vec()),
+        ("crates/stage-modes/src/lib.rs", vec!["modes", "impact", "distribution", "confidence", "figures", "report"]),
+        ("crates/stage-profiles/src/lib.rs", vec!["profiles", "impact", "distribution", "confidence", "figures", "report"]),
+        ("crates/road/Cargo.toml", ALL.to_vec()),
+    ] {
+        assert_eq!(stale(&base, &edited(file)), set(&want), "{file}");
+    }
     // The entry names the file.
     assert!(road["repro-stage-coupled"].contains_key("file crates/road/src/psd.rs"));
 }
@@ -144,13 +170,33 @@ fn the_compiler_and_the_build_settings_rerun_every_stage() {
     assert_eq!(stale(&base, &derive(&g, &disk).unwrap()), ALL.iter().copied().collect());
 }
 
-/// Sound against the compiler: every file rustc read to build a workspace library (its
-/// dep-info, `.d`, beside the test binaries) is in that package's fingerprint, included files
-/// and `#[path]` modules too.
-#[test]
-fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
+/// A path of a dep-info file, relative to the workspace root (cargo gives rustc workspace
+/// paths relative to it), with `..` resolved: `src/stages/../../data/paper.toml` is
+/// `data/paper.toml`.
+fn normal(ws: &Path, f: &str) -> Option<String> {
+    let p = Path::new(f);
+    let rel = if p.is_absolute() { p.strip_prefix(ws).ok()?.to_path_buf() } else { p.to_path_buf() };
+    let mut parts: Vec<String> = Vec::new();
+    for c in rel.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                parts.pop()?;
+            }
+            std::path::Component::Normal(s) => parts.push(s.to_string_lossy().to_string()),
+            _ => {}
+        }
+    }
+    Some(parts.join("/"))
+}
+
+/// Every file rustc read for each workspace library (its dep-info, `.d`, beside the test
+/// binaries; the newest of each), relative to the workspace root; build scripts' outputs left
+/// out (they are derived from build.rs and the facts it reads, which the fingerprint holds).
+fn read_by_rustc() -> BTreeMap<String, Vec<String>> {
     let deps = std::env::current_exe().unwrap().parent().unwrap().to_path_buf();
-    let table = derive(&facts(), &disk).unwrap();
+    let target = deps.parent().and_then(Path::parent).unwrap().to_path_buf();
+    let ws = root();
+    let packages: BTreeSet<String> = derive(&facts(), &disk).unwrap().into_keys().collect();
     let mut newest: BTreeMap<String, (std::time::SystemTime, PathBuf)> = BTreeMap::new();
     for e in std::fs::read_dir(&deps).unwrap().flatten() {
         let p = e.path();
@@ -158,7 +204,7 @@ fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
         let Some(stem) = name.strip_suffix(".d") else { continue };
         let Some((lib, _hash)) = stem.rsplit_once('-') else { continue };
         let pkg = lib.replace('_', "-");
-        if !table.contains_key(&pkg) {
+        if !packages.contains(&pkg) {
             continue;
         }
         let text = std::fs::read_to_string(&p).unwrap_or_default();
@@ -171,26 +217,47 @@ fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
             newest.insert(pkg, (t, p));
         }
     }
-    assert!(newest.len() >= 14, "dep-info of only {:?} in {}", newest.keys(), deps.display());
-    let mut missing = Vec::new();
-    let ws = root();
-    let target = deps.parent().and_then(Path::parent).unwrap().to_path_buf();
-    for (pkg, (_, d)) in &newest {
-        let text = std::fs::read_to_string(d).unwrap();
-        let line = text.lines().find(|l| l.contains(".rlib:")).unwrap();
-        for f in line.split_once(": ").map_or("", |(_, r)| r).split(' ').filter(|s| !s.is_empty()) {
-            let p = Path::new(f);
-            let Ok(rel) = p.strip_prefix(&ws) else { continue };
-            // Build scripts' outputs are derived from what the fingerprint holds (build.rs and
-            // the facts it reads).
-            if !p.exists() || p.starts_with(&target) {
-                continue;
-            }
-            let entry = format!("file {}", rel.to_string_lossy());
-            if !table[pkg].contains_key(&entry) {
-                missing.push(format!("{pkg}: {}", rel.display()));
-            }
+    newest
+        .into_iter()
+        .map(|(pkg, (_, d))| {
+            let text = std::fs::read_to_string(&d).unwrap();
+            let line = text.lines().find(|l| l.contains(".rlib:")).unwrap().to_string();
+            let files = line
+                .split_once(": ")
+                .map_or("", |(_, r)| r)
+                .split(' ')
+                .filter(|s| !s.is_empty())
+                .filter(|f| !Path::new(f).starts_with(&target) && !ws.join(f).starts_with(&target))
+                .filter_map(|f| normal(&ws, f))
+                .filter(|f| ws.join(f).exists())
+                .collect();
+            (pkg, files)
+        })
+        .collect()
+}
+
+/// The files rustc read that a package's entries miss.
+fn uncovered(table: &Table, read: &BTreeMap<String, Vec<String>>) -> Vec<String> {
+    read.iter().flat_map(|(pkg, files)| files.iter().filter(|f| !table[pkg].contains_key(&format!("file {f}"))).map(move |f| format!("{pkg}: {f}"))).collect()
+}
+
+/// Sound against the compiler: every file rustc read to build a workspace library is in that
+/// package's fingerprint, included files and `#[path]` modules too; and the check sees a miss.
+#[test]
+fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
+    let read = read_by_rustc();
+    assert!(read.len() >= 14, "dep-info of only {:?}", read.keys());
+    let all: usize = read.values().map(Vec::len).sum();
+    assert!(all > 100 && read["repro"].contains(&"data/paper.toml".to_string()) && read["repro-road"].contains(&"crates/road/src/psd.rs".to_string()), "{read:?}");
+    let table = derive(&facts(), &disk).unwrap();
+    let missing = uncovered(&table, &read);
+    assert!(missing.is_empty(), "read by rustc, not in the fingerprint: {missing:#?}");
+    // Without the manifest's include, the included file is a miss the check names.
+    let mut f = facts();
+    for p in f.metadata["packages"].as_array_mut().unwrap() {
+        if p["name"] == "repro" {
+            p["metadata"] = serde_json::Value::Null;
         }
     }
-    assert!(missing.is_empty(), "read by rustc, not in the fingerprint: {missing:#?}");
+    assert_eq!(uncovered(&derive(&f, &disk).unwrap(), &read), ["repro: data/paper.toml"]);
 }

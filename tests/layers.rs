@@ -100,9 +100,11 @@ fn each_layer_depends_only_on_the_layers_below() {
     assert!(!closure("repro-stage-modes").contains("repro-road"));
 }
 
-/// The code of a file without comments, string contents and its test module: what it runs.
+/// The code of a file without comments, string contents and its test module (the
+/// `#[cfg(test)] mod tests` at its bottom): what it runs. A `#[cfg(test)]` item elsewhere stays
+/// in, so the check errs on the strict side.
 fn code(text: &str) -> String {
-    let body = text.split("#[cfg(test)]").next().unwrap_or("");
+    let body = text.split("#[cfg(test)]\nmod tests").next().unwrap_or("");
     let lines = body.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n");
     let mut out = String::new();
     let (mut in_str, mut esc) = (false, false);
@@ -136,7 +138,7 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 /// are tests.
 #[test]
 fn physics_crates_do_no_io() {
-    let effects = ["polars", "plotters", "std::fs", "File::", "println!", "eprintln!", "std::io::stdout", "std::env"];
+    let effects = ["polars", "plotters", "std::fs", "File::", "println!", "eprintln!", "std::io::stdout", "std::env", "std::process"];
     let mut bad = Vec::new();
     let mut checked = 0;
     for pkg in PHYSICS {

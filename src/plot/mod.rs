@@ -1,6 +1,6 @@
 //! Pictures: charts rendered in memory with plotters and encoded as PNG bytes.
 //!
-//! Text uses the DejaVu Sans font embedded in the binary (`assets/fonts`), registered with
+//! Text uses the DejaVu Sans font embedded in the binary (`src/plot/fonts`), registered with
 //! plotters' `ab_glyph` backend, so a figure is byte-identical on every host and can be cached
 //! by content like every other artifact. No file is written here; stages and the CLI do that.
 

@@ -129,23 +129,26 @@ impl std::fmt::Display for Dirty {
 /// A code change for a person: the files, the external crates with both versions, the compiler.
 fn code_changes(changes: &[(String, Option<String>, Option<String>)]) -> String {
     let (mut files, mut crates, mut other) = (Vec::new(), BTreeMap::<&str, (Vec<&str>, Vec<&str>)>::new(), Vec::new());
-    let first = |v: &Option<String>| v.as_deref().and_then(|s| s.lines().next()).unwrap_or("(absent)").to_string();
+    // The lines that differ (a compiler's host or LLVM line, a build setting), not just the first.
+    let lines = |a: &Option<String>, b: &Option<String>| -> (String, String) {
+        let (a, b) = (a.as_deref().unwrap_or("(absent)"), b.as_deref().unwrap_or("(absent)"));
+        let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
+        let only = |x: &[&str], y: &[&str]| x.iter().filter(|l| !y.contains(l)).copied().collect::<Vec<_>>().join("; ");
+        (only(&la, &lb), only(&lb, &la))
+    };
     for (entry, old, new) in changes {
         if let Some(path) = entry.strip_prefix("file ").or_else(|| entry.strip_prefix("manifest ")) {
             files.push(path.to_string());
         } else if let Some(nv) = entry.strip_prefix("crate ") {
             let (name, version) = nv.split_once(' ').unwrap_or((nv, ""));
-            let e = crates.entry(name).or_default();
             match (old, new) {
-                (Some(_), None) => e.0.push(version),
-                (None, Some(_)) => e.1.push(version),
-                _ => {
-                    e.0.push(version);
-                    e.1.push(version);
-                }
+                (Some(_), None) => crates.entry(name).or_default().0.push(version),
+                (None, Some(_)) => crates.entry(name).or_default().1.push(version),
+                _ => other.push(format!("crate {name} {version}: another checksum in Cargo.lock")),
             }
         } else {
-            other.push(format!("{entry}: {} -> {}", first(old), first(new)));
+            let (a, b) = lines(old, new);
+            other.push(format!("{entry}: {a} -> {b}"));
         }
     }
     let mut parts = Vec::new();

@@ -91,6 +91,9 @@ pub trait Node<P>: Sync {
     fn version(&self) -> u32;
     /// The package whose closure is the stage's code fingerprint.
     fn package(&self) -> &'static str;
+    /// The stage type's path (`repro_stage_modes::Modes`): its first segment is the crate the
+    /// stage's code is in, which must be [`Node::package`]'s (a test of the application checks).
+    fn type_name(&self) -> &'static str;
     fn code(&self) -> Result<Code, StageError>;
     /// The parameter slice, serialised for the key.
     fn params_value(&self, plan: &P) -> Result<Value, StageError>;
@@ -125,6 +128,9 @@ impl<P, S: Stage> Node<P> for Wired<S, P> {
     }
     fn package(&self) -> &'static str {
         S::PACKAGE
+    }
+    fn type_name(&self) -> &'static str {
+        std::any::type_name::<S>()
     }
     fn code(&self) -> Result<Code, StageError> {
         self.code.clone().ok_or_else(|| StageError::failed(format!("stage {}: no code fingerprint for package {}", S::ID, S::PACKAGE)))
