@@ -313,7 +313,7 @@ fn bad_configs_are_refused_with_the_key_named_and_nothing_written() {
         ("bands = 200", "bands = -5", "`road.bands` = -5"),
         ("bands = 200", "bands = 0", "`road.bands` = 0"),
         ("main_bridges = [1]", "main_bridges = [9]", "`design.main_bridges` = 9"),
-        ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = -1e-6, poor = 1e-6 }", "`road.phi_n0_m3.good` = -0.000001"),
+        ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = -1e-6, poor = 1e-6 }", "`road.phi_n0_m3.good` = -1e-6"),
         ("\"omega-table\"", "\"explicit\"\nphi_n0_m3 = { good = 1e-6 }", "`road.phi_n0_m3.poor` = (missing)"),
         ("\"omega-table\"", "\"iso\"", "`road.convention` = \"iso\""),
         ("load_cases = [1]", "load_cases = [3]", "`design.load_cases` = [3]"),
@@ -759,4 +759,65 @@ fn sample_profile_is_regenerated_byte_for_byte() {
     }
     let committed = std::fs::read_to_string(path).unwrap_or_default();
     assert!(committed == text, "{path} differs from repro::road::sample::csv(): regenerate with REPRO_REGENERATE=1");
+}
+
+/// Values valid in type but absurd in size: each is refused before any work, exit 2, by the
+/// key or the line that drives its cost.
+#[test]
+fn absurd_sizes_are_refused_before_any_work_naming_their_key_or_line() {
+    let paper = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("pipeline.toml")).unwrap();
+    let refused = |d: &Dir, args: &[&str], want: &[&str]| {
+        let o = d.run(args);
+        assert_eq!(o.code(), 2, "{args:?}: {}", o.all());
+        for w in want {
+            assert!(o.stderr().contains(w), "{args:?}: expected {w:?} in {}", o.all());
+        }
+        assert!(!d.path().join("cache").exists() && !d.path().join("results").exists() && !d.path().join("out").exists(), "{args:?} wrote");
+    };
+    // The configuration.
+    for (from, to, want) in [
+        ("spacing_m = 0.05", "spacing_m = 1e-9", vec!["`road.spacing_m` = 1e-9: too fine", "limits.max_profile_points"]),
+        (
+            "free_vibration_periods = 1.0",
+            "free_vibration_periods = 100.0",
+            vec!["`road.run_out_m` = 40: must exceed", "coupled.free_vibration_periods = 100"],
+        ),
+        ("gravity_m_s2 = 9.81", "gravity_m_s2 = 0", vec!["`vehicle.gravity_m_s2` = 0: must be a finite number in [1, 100]"]),
+        ("dt_s = 0.002", "dt_s = 2.221441469079183e-22", vec!["`coupled.dt_s` = 2.221441469079183e-22"]),
+    ] {
+        let d = Dir::new(&paper.replacen(from, to, 1));
+        refused(&d, &["run", "all"], &want);
+    }
+    let d = Dir::new(&paper);
+    d.write("c.toml", "unset = [\"design.validation_bridges\"]\nseed = 1\n");
+    refused(&d, &["--config", "c.toml", "run", "all"], &["`unset` = [\"design.validation_bridges\"]: needs a `base`"]);
+    refused(&d, &["--jobs", "100000", "run", "all", "--dry-run"], &["--jobs 100000: must be in [1, "]);
+    // Case files of `repro simulate`.
+    let beam = |span: &str, ei: &str, mass: &str, run: &str| {
+        format!("[bridge]\nkind = \"beam\"\nspan_m = {span}\nei_n_m2 = {ei}\nmass_kg_per_m = {mass}\n[vehicle]\nkind = \"sprung_mass\"\nmass_kg = 1000.0\nstiffness_n_per_m = 1e6\n[run]\nroad_class = \"smooth\"\n{run}\n")
+    };
+    for (case, want) in [
+        (beam("500", "1e-6", "1e6", "speed_kmh = 60"), "`bridge.ei_n_m2` = 1e-6: the crossing would take"),
+        (beam("20", "1", "1000", "speed_kmh = 60\nfree_vibration_periods = 100"), "`run.free_vibration_periods` = 100: the crossing would take"),
+        (beam("20", "1e3", "1000", "speed_kmh = 60\nfree_vibration_periods = 100\ndt_s = 0.0005"), "`run.free_vibration_periods` = 100"),
+        (beam("20", "1e9", "1000", "speed_m_s = 1e-9"), "`run.speed_m_s` = 1e-9: the crossing would take"),
+        (beam("20", "1e9", "1000", "speed_kmh = 60\ngravity_m_s2 = 0"), "`run.gravity_m_s2` = 0: must be a finite number in [1, 100]"),
+    ] {
+        d.write("case.toml", &case);
+        refused(&d, &["simulate", "case.toml", "--out", "out"], &[want]);
+    }
+    // Profiles of `repro road`: the line, and no figure drawn.
+    for (csv, want) in [
+        ("x_m,elevation_m\n0,0\n1e-300,0\n2e-300,0\n", "line 3: distance 1e-300 m is 1e-300 m after the previous sample"),
+        ("x_km,elevation_m\n0,0\n1e306,0\n", "line 3: distance 1e306 is inf m: beyond any road"),
+        ("x_m,elevation_m\n0,0\n1,1e160\n2,-1e160\n", "line 3: elevation 1e160 is 1e160 m: beyond any road"),
+    ] {
+        d.write("p.csv", csv);
+        refused(&d, &["road", "p.csv", "--out", "out"], &[want]);
+    }
+    // Millimetres in a metre column: an IRI no road has.
+    let mm: String =
+        (0..4000).fold("x_m,elevation_m\n".to_string(), |s, j| format!("{s}{:.2},{:.1}\n", j as f64 * 0.05, 5.0 * ((j as f64) * 0.7).sin()));
+    d.write("mm.csv", &mm);
+    refused(&d, &["road", "mm.csv", "--out", "out"], &["beyond any road (at most 1000 m/km", "is the elevation column's unit right"]);
 }

@@ -332,7 +332,7 @@ fn malformed_configurations_are_refused_naming_the_key() {
         // A bridge outside the design is solved when a design bridge is calibrated like it.
         ("calibrate_f1_hz = 15.51", "calibrate_like = 2\n[[bridges]]\nid = 2\nspan_m = 9.14\ngirder_type = \"II\"\nintermediate_diaphragms = 0\ncalibrate_f1_hz = 15.51\nelement_length_m = 0.001".into(), "`bridges[1].element_length_m` = 0.001: too fine"),
         ("element_length_m = 1.5", "element_length_m = 4.0".into(), "`bridges[0].element_length_m` = 4: too coarse"),
-        ("dt_s = 0.002", "dt_s = 1e-7".into(), "`coupled.dt_s` = 0.0000001: too fine"),
+        ("dt_s = 0.002", "dt_s = 1e-7".into(), "`coupled.dt_s` = 1e-7: too fine"),
         ("dt_s = 0.002", "dt_s = -0.002".into(), "`coupled.dt_s` = -0.002"),
         ("[figures]", "[limits]\nmax_dofs = 10\n[figures]".into(), "`limits.max_dofs` = 10"),
         ("[figures]", "[limits]\nmax_steps_per_crossing = nan\n[figures]".into(), "`limits.max_steps_per_crossing` = NaN"),
@@ -406,4 +406,42 @@ fn modes_are_the_same_bytes_for_every_seed() {
     let (oa, ob) = (outputs(&a), outputs(&b));
     assert!(oa.contains_key("deck_b1"), "{oa:?}");
     assert_eq!(oa, ob, "the modal artifacts depend on the seed");
+}
+
+/// A log of a run shows each stage as it finishes, redirected or not: the first stage's line is
+/// read while the run is still going.
+#[test]
+fn a_redirected_run_prints_each_stage_as_it_finishes() {
+    let d = Dir::new(&BASE.replace("replicates = 2", "replicates = 60"));
+    let mut child = d.cmd(&["run", "all"]).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut first = String::new();
+    std::io::BufRead::read_line(&mut out, &mut first).unwrap();
+    let running = child.try_wait().unwrap().is_none();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).unwrap();
+    assert!(child.wait().unwrap().success());
+    assert!(first.starts_with("modes         computed"), "{first}");
+    assert!(running, "the run had ended when its first line was read: the lines came at the end ({first}{rest})");
+    assert!(rest.contains("coupled       computed") && rest.contains("report        computed"), "{rest}");
+}
+
+/// After a first publish killed half way, `status` names every file it wrote: the figures too.
+#[test]
+fn status_after_an_interrupted_first_publish_names_the_figures_too() {
+    let d = Dir::new(BASE);
+    let o = Out(d.cmd(&["run", "all"]).env("REPRO_TEST_PUBLISH_ABORT_AFTER", "20").output().unwrap());
+    assert_ne!(o.code(), 0, "{}", o.all());
+    let written: Vec<String> = ["results", "figures"]
+        .iter()
+        .flat_map(|w| std::fs::read_dir(d.path().join(w)).into_iter().flatten().flatten())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    assert!(written.iter().any(|n| n.ends_with(".png")) && !written.iter().any(|n| n == "manifest.json"), "{written:?}");
+    let s = d.run(&["status"]);
+    assert_eq!(s.code(), 1, "{}", s.all());
+    for n in &written {
+        assert!(s.all().contains(n.as_str()), "{n} is not named: {}", s.all());
+    }
 }

@@ -238,7 +238,9 @@ fn read_by_rustc() -> BTreeMap<String, Vec<String>> {
 
 /// The files rustc read that a package's entries miss.
 fn uncovered(table: &Table, read: &BTreeMap<String, Vec<String>>) -> Vec<String> {
-    read.iter().flat_map(|(pkg, files)| files.iter().filter(|f| !table[pkg].contains_key(&format!("file {f}"))).map(move |f| format!("{pkg}: {f}"))).collect()
+    read.iter()
+        .flat_map(|(pkg, files)| files.iter().filter(|f| !table[pkg].contains_key(&format!("file {f}"))).map(move |f| format!("{pkg}: {f}")))
+        .collect()
 }
 
 /// Sound against the compiler: every file rustc read to build a workspace library is in that
@@ -248,7 +250,10 @@ fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
     let read = read_by_rustc();
     assert!(read.len() >= 14, "dep-info of only {:?}", read.keys());
     let all: usize = read.values().map(Vec::len).sum();
-    assert!(all > 100 && read["repro"].contains(&"data/paper.toml".to_string()) && read["repro-road"].contains(&"crates/road/src/psd.rs".to_string()), "{read:?}");
+    assert!(
+        all > 100 && read["repro"].contains(&"data/paper.toml".to_string()) && read["repro-road"].contains(&"crates/road/src/psd.rs".to_string()),
+        "{read:?}"
+    );
     let table = derive(&facts(), &disk).unwrap();
     let missing = uncovered(&table, &read);
     assert!(missing.is_empty(), "read by rustc, not in the fingerprint: {missing:#?}");

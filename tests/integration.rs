@@ -11,6 +11,7 @@ mod engine;
 mod faults;
 mod fingerprint;
 mod layers;
+mod magnitudes;
 mod road_source;
 mod shard;
 mod studies;

@@ -40,7 +40,8 @@ fn workspace() -> BTreeMap<String, BTreeSet<String>> {
         .collect()
 }
 
-const PHYSICS: [&str; 7] = ["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-stats", "repro-codes", "repro-rng"];
+const PHYSICS: [&str; 8] =
+    ["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-stats", "repro-codes", "repro-rng", "repro-digits"];
 
 /// Physics crates depend on physics crates only; the engine on none of the study; the
 /// crossings' configuration, the study and the three physics stages never on the statistics.
@@ -53,7 +54,7 @@ fn each_layer_depends_only_on_the_layers_below() {
             p if PHYSICS.contains(&p) => physics,
             "repro-engine" => vec![],
             "repro-fingerprint" => vec![],
-            "repro-config" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng"],
+            "repro-config" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-digits"],
             "repro-study" => {
                 vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-engine"]
             }
@@ -83,7 +84,7 @@ fn each_layer_depends_only_on_the_layers_below() {
         }
     }
     assert!(bad.is_empty(), "arrows that climb a layer: {bad:?}");
-    assert!(ws.len() >= 15 && ws.contains_key("repro-stage-coupled"), "{:?}", ws.keys());
+    assert!(ws.len() >= 16 && ws.contains_key("repro-stage-coupled"), "{:?}", ws.keys());
     // The statistics are outside the crossings' closure: statrs cannot rerun them.
     let closure = |pkg: &str| {
         let (mut seen, mut todo) = (BTreeSet::new(), vec![pkg.to_string()]);

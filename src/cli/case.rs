@@ -65,6 +65,8 @@ pub struct RunCase {
     pub speed_m_s: f64,
     /// The speed as given in km/h (it names the case and its random stream as the pipeline does).
     pub speed_kmh: f64,
+    /// Whether the case gave `run.speed_kmh` (else `run.speed_m_s`): the key a message names.
+    pub speed_kmh_given: bool,
     pub load_case: u8,
     pub road: RoadCase,
     pub approach_m: Option<f64>,
@@ -287,6 +289,7 @@ impl Checker<'_> {
         )?;
         let kmh = self.num(t, "run", "speed_kmh", 0.0, 300.0, true)?;
         let ms = self.num(t, "run", "speed_m_s", 0.0, 300.0 / 3.6, true)?;
+        let speed_kmh_given = kmh.is_some();
         let (speed_m_s, speed_kmh) = match (kmh, ms) {
             (Some(v), None) => (v / 3.6, v),
             (None, Some(v)) => (v, v * 3.6),
@@ -323,13 +326,15 @@ impl Checker<'_> {
         Ok(RunCase {
             speed_m_s,
             speed_kmh,
+            speed_kmh_given,
             load_case,
             road,
             approach_m: self.num(t, "run", "approach_m", 0.0, 10_000.0, false)?,
             dt_s: self.num(t, "run", "dt_s", 0.0, 0.1, true)?,
             free_vibration_periods: self.num(t, "run", "free_vibration_periods", 0.0, 100.0, false)?,
             static_correction,
-            gravity_m_s2: self.num(t, "run", "gravity_m_s2", 0.0, 100.0, false)?,
+            // A planet's: the impact factor divides by the static deflection the weight makes (Eq. 8).
+            gravity_m_s2: self.num(t, "run", "gravity_m_s2", 1.0, 100.0, false)?,
             contact: match self.string(t, "run", "contact", &["unilateral", "linear"])? {
                 Some("linear") => Some(crate::coupled::ContactLaw::Linear),
                 Some(_) => Some(crate::coupled::ContactLaw::Unilateral),

@@ -172,8 +172,11 @@ pub fn main() -> i32 {
 
 fn run(cli: &Cli) -> anyhow::Result<i32> {
     if let Some(j) = cli.jobs {
-        if j == 0 {
-            eprintln!("error: --jobs 0: must be at least 1");
+        // More threads than a few per core only cost memory and start-up (each has its stack).
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let most = 4 * cores;
+        if j == 0 || j > most {
+            eprintln!("error: --jobs {j}: must be in [1, {most}] (4 threads for each of this machine's {cores} cores; results do not depend on it)");
             return Ok(2);
         }
         rayon::ThreadPoolBuilder::new().num_threads(j).build_global()?;
@@ -185,8 +188,8 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
         Command::Run { stages, shard: Some(shard), .. } => {
             let plan = load_plan(&cli.config)?;
             let walk = Walk { pipeline: &pipeline, plan: &plan, store: &store, progress };
-            let reports = walk.walk(stages, Mode::Shard(*shard)).map_err(usage)?;
-            show::run(&reports);
+            let reports = walk.walk_each(stages, Mode::Shard(*shard), &mut show::stage).map_err(usage)?;
+            show::errors(&reports);
             Ok(if reports.iter().any(|r| r.state.is_error()) { 1 } else { 0 })
         }
         Command::Run { stages, dry_run, shard: None } => {
@@ -198,12 +201,12 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
                 return Ok(if reports.iter().all(|r| r.state.is_fresh()) { 0 } else { 1 });
             }
             sweep(cli, &store);
-            let reports = walk.walk(stages, Mode::Execute).map_err(usage)?;
+            let reports = walk.walk_each(stages, Mode::Execute, &mut show::stage).map_err(usage)?;
             let ok = reports.iter().all(|r| r.state.is_fresh() || matches!(r.state, crate::engine::State::Computed { .. }));
             if ok {
                 publish(cli, &reports)?;
             }
-            show::run(&reports);
+            show::errors(&reports);
             if !ok {
                 eprintln!("error: nothing was published (a run publishes only when every stage completes)");
             }

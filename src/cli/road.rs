@@ -48,6 +48,10 @@ pub fn ladder(plan: &Plan) -> Vec<(RoadClass, f64)> {
     }
 }
 
+/// An IRI no road has, refused; and one rougher than any paved road, warned of.
+const IRI_REFUSED_M_PER_KM: f64 = 1000.0;
+const IRI_WARNED_M_PER_KM: f64 = 30.0;
+
 pub fn road(plan: &Plan, a: &Args) -> anyhow::Result<i32> {
     if let Some(l) = a.span_m {
         if !(l.is_finite() && l > 0.0) {
@@ -70,6 +74,21 @@ pub fn road(plan: &Plan, a: &Args) -> anyhow::Result<i32> {
     for t in 0..m.tracks.len() {
         let ut = m.uniform(t).map_err(|e| bad(format!("{name}: {e}")))?;
         per_track.push(iri::iri(&ut.elevation_m, dx, a.segment_m).map_err(|e| bad(format!("{name}: IRI: {e}")))?.overall_m_per_km);
+    }
+    // Beyond any road: refused (a column in millimetres labelled metres gives some 17 000 m/km);
+    // far from a road but possible: read, with a warning.
+    if ir.overall_m_per_km > IRI_REFUSED_M_PER_KM {
+        return Err(bad(format!(
+            "{name}: IRI {:.1} m/km of track {:?}: beyond any road (at most {IRI_REFUSED_M_PER_KM} m/km; a very poor unpaved road is about 20): is the elevation column's unit right (its header names it)?",
+            ir.overall_m_per_km, m.tracks[k].name
+        )));
+    }
+    let mut warnings = m.warnings();
+    if ir.overall_m_per_km > IRI_WARNED_M_PER_KM {
+        warnings.push(format!("IRI {:.1} m/km: rougher than any paved road (a very poor unpaved road is about 20 m/km)", ir.overall_m_per_km));
+    }
+    for w in &warnings {
+        eprintln!("warning: {name}: {w}");
     }
     let method = Method { segment_m: a.welch_m, n_lo_cycle_per_m: a.band.0, n_hi_cycle_per_m: a.band.1 };
     let ladder = ladder(plan);
@@ -116,6 +135,7 @@ pub fn road(plan: &Plan, a: &Args) -> anyhow::Result<i32> {
         "rsi": rsi,
         "span_m": a.span_m,
         "proposed_im": im,
+        "warnings": warnings,
     });
     let png = plot::png(&charts(&u, &ir, &cl, &n, &g, &m.tracks[k].name), 1, (900, 380)).map_err(anyhow::Error::msg)?;
     std::fs::create_dir_all(a.out)?;

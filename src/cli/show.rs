@@ -44,13 +44,27 @@ fn warnings(reports: &[Report]) {
 }
 
 pub fn run(reports: &[Report]) {
-    warnings(reports);
     for r in reports {
-        println!("{:<13} {}", r.stage, line(r));
-        for l in &r.summary {
-            println!("              {l}");
-        }
+        stage(r);
     }
+    errors(reports);
+}
+
+/// One stage's lines, printed and flushed as the stage completes (a log of a killed run shows
+/// how far it got, whether or not the output is a terminal).
+pub fn stage(r: &Report) {
+    use std::io::Write;
+    warnings(std::slice::from_ref(r));
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{:<13} {}", r.stage, line(r));
+    for l in &r.summary {
+        let _ = writeln!(out, "              {l}");
+    }
+    let _ = out.flush();
+}
+
+/// The failed stages' errors, after the run.
+pub fn errors(reports: &[Report]) {
     for r in reports {
         if let State::Failed(e) = &r.state {
             eprintln!("error: stage {}: {e}", r.stage);

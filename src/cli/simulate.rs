@@ -113,16 +113,10 @@ pub fn simulate(cfg: &Path, store: &Store, case_path: &Path, out: &Path) -> anyh
             (1.0 / (20.0 * f_bridge.max(f_vehicle))).min(0.002)
         }
     };
-    let steps = ((settings.approach_m + bridge.span_m + vehicle.length_m()) / r.speed_m_s) / settings.dt_s;
-    if steps > 5e7 {
-        return Err(bad(format!(
-            "{}: run.dt_s = {}: {steps:.2e} time steps; at most 5e7 are run (raise run.dt_s or lower run.approach_m)",
-            case_path.display(),
-            settings.dt_s
-        )));
-    }
+    let road = road_plan(plan, &case, &settings, &bridge, &vehicle);
+    check_cost(&case, &settings, &bridge, &vehicle, centres.len(), &road).map_err(|why| bad(format!("{}: {why}", case_path.display())))?;
     let cell = Cell { bridge: bridge_id, load_case: r.load_case, speed_kmh: r.speed_kmh, class, replicate };
-    let profile = profile(plan, &case, &cell, &settings, &bridge, &vehicle)?;
+    let profile = profile(plan, &case, &cell, &road, &bridge)?;
     let res = study::crossing::run(&settings, &bridge, &vehicle, &centres, &profile, r.speed_m_s, true).map_err(|e| match e {
         study::CrossingError::Coupled(crate::coupled::run::CoupledError::TimeStep { .. }, _) => {
             bad(format!("{}: run.dt_s: {e}", case_path.display()))
@@ -185,10 +179,72 @@ fn pipeline_bridge(
 
 /// The case's profile: for a pipeline bridge the pipeline's (the same random stream, on a grid
 /// that starts at the case's own approach), for a beam one that covers its crossing.
-fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, s: &Settings, bridge: &ModalBridge, vehicle: &VehicleModel) -> anyhow::Result<Profile> {
+/// What one simulated crossing costs at most, before any work: the run's own step count (its
+/// free vibration included), the history it keeps, and its profile's samples.
+const MAX_STEPS: f64 = 5e7;
+const MAX_HISTORY_BYTES: f64 = 2e9;
+const MAX_PROFILE_POINTS: f64 = 1e7;
+
+/// The case's cost against the bounds above, naming the key that drives it.
+fn check_cost(case: &CaseFile, s: &Settings, bridge: &ModalBridge, vehicle: &VehicleModel, lanes: usize, road: &RoadPlan) -> Result<(), String> {
+    use crate::plan::checker::{show, sig};
+    let r = &case.run;
+    let f1 = bridge.omega[0] / (2.0 * std::f64::consts::PI);
+    let free_s = s.free_vibration_periods / f1;
+    let travel_s = crate::coupled::run::duration_s(s.approach_m, bridge.span_m, vehicle.length_m(), r.speed_m_s, 0.0);
+    let steps = crate::coupled::run::steps(travel_s + free_s, s.dt_s);
+    let per_step = 8.0 * (2 + 2 * bridge.girder_phi.len() + lanes * vehicle.contacts.len()) as f64;
+    let points = (bridge.span_m + road.run_out_m + road.approach_m + road.lead_m) / road.spacing_m + 1.0;
+    let over = steps > MAX_STEPS || steps * per_step > MAX_HISTORY_BYTES || points > MAX_PROFILE_POINTS;
+    if !over {
+        return Ok(());
+    }
+    // The key that drives the cost: the free vibration (its periods, or a beam so soft its first
+    // period is long), the speed, the approach, or the step.
+    let speed_key = if r.speed_kmh_given { ("run.speed_kmh", show(r.speed_kmh)) } else { ("run.speed_m_s", show(r.speed_m_s)) };
+    let beam_ei = match case.bridge {
+        BridgeCase::Beam { ei_n_m2, .. } => Some(ei_n_m2),
+        BridgeCase::Pipeline { .. } => None,
+    };
+    let (key, value) = if free_s > travel_s {
+        match (r.free_vibration_periods, beam_ei) {
+            (None, Some(ei)) => ("bridge.ei_n_m2", show(ei)),
+            _ => ("run.free_vibration_periods", show(s.free_vibration_periods)),
+        }
+    } else if r.speed_m_s < 1.0 {
+        speed_key
+    } else if s.approach_m > 10.0 * bridge.span_m.max(vehicle.length_m()) {
+        ("run.approach_m", show(s.approach_m))
+    } else {
+        ("run.dt_s", show(s.dt_s))
+    };
+    Err(format!(
+        "`{key}` = {value}: the crossing would take {} time steps of {} s ({} s on the road at {} km/h, then {} s of free vibration: {} periods of the first mode at {} Hz), keep {} of history and a profile of {} samples; at most {} steps, {} of history and {} samples are run",
+        sig(steps, 4),
+        show(s.dt_s),
+        sig(travel_s, 4),
+        sig(r.speed_m_s * 3.6, 6),
+        sig(free_s, 4),
+        show(s.free_vibration_periods),
+        sig(f1, 4),
+        gb(steps * per_step),
+        sig(points, 4),
+        sig(MAX_STEPS, 2),
+        gb(MAX_HISTORY_BYTES),
+        sig(MAX_PROFILE_POINTS, 2)
+    ))
+}
+
+fn gb(b: f64) -> String {
+    format!("{} GB", crate::plan::checker::sig(b / 1e9, 3))
+}
+
+/// The road plan of a simulated crossing: the pipeline's road (or a smooth one) reaching from
+/// `approach_m` before the bridge to the end of the free vibration beyond it.
+fn road_plan(plan: Option<&Plan>, case: &CaseFile, s: &Settings, bridge: &ModalBridge, vehicle: &VehicleModel) -> RoadPlan {
     let f1 = bridge.omega[0] / (2.0 * std::f64::consts::PI);
     let beyond = vehicle.length_m() + case.run.speed_m_s * s.free_vibration_periods / f1 + 1.0;
-    let road: RoadPlan = match plan {
+    match plan {
         Some(p) => {
             let mut r = p.road.clone();
             r.approach_m = s.approach_m;
@@ -210,7 +266,11 @@ fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, s: &Settings, brid
             periodogram_points: 64,
             measured: None,
         },
-    };
+    }
+}
+
+fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, road: &RoadPlan, bridge: &ModalBridge) -> anyhow::Result<Profile> {
+    let road = road.clone();
     if let RoadCase::File { path } = &case.run.road {
         // x from the entry support; zero outside the file's range (linear interpolation).
         let (m, _) = super::road::read_profile(path, None)?;

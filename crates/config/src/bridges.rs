@@ -94,38 +94,41 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
         if out.iter().any(|o| o.id == id) {
             return Err(invalid(&key("id"), id, "bridge ids must be unique"));
         }
-        let pos = |k: &str, v: Option<f64>, dv: Option<f64>, hi: f64| -> Result<f64, Invalid> { num(&key(k), need(k, v, dv)?, 0.0, hi, true) };
-        let span_m = pos("span_m", b.span_m, d.span_m, 500.0)?;
+        // Each value inside what a slab-on-girder bridge can have (closed ranges): a value far
+        // outside meets round-off in the modal solve rather than an error.
+        let pos =
+            |k: &str, v: Option<f64>, dv: Option<f64>, lo: f64, hi: f64| -> Result<f64, Invalid> { num(&key(k), need(k, v, dv)?, lo, hi, false) };
+        let span_m = pos("span_m", b.span_m, d.span_m, 1.0, 500.0)?;
         let girders = b.girders.or(d.girders).ok_or_else(|| invalid(&key("girders"), "(missing)", "give it here or in [bridge_defaults]"))?;
         if !(2..=50).contains(&girders) {
             return Err(invalid(&key("girders"), girders, "must be an integer in [2, 50]: the deck rests on bearings under the girders, and one line of bearings lets it roll about that line (K - sigma M is singular and the modal solve fails)"));
         }
-        let girder_spacing_m = pos("girder_spacing_m", b.girder_spacing_m, d.girder_spacing_m, 20.0)?;
-        let deck_width_m = pos("deck_width_m", b.deck_width_m, d.deck_width_m, 100.0)?;
+        let girder_spacing_m = pos("girder_spacing_m", b.girder_spacing_m, d.girder_spacing_m, 0.3, 20.0)?;
+        let deck_width_m = pos("deck_width_m", b.deck_width_m, d.deck_width_m, 1.0, 100.0)?;
         let extent = (girders as f64 - 1.0) * girder_spacing_m;
         if deck_width_m <= extent {
             return Err(invalid(&key("deck_width_m"), deck_width_m, &format!("must exceed (girders - 1) x girder_spacing_m = {extent} m")));
         }
-        let deck_thickness_m = pos("deck_thickness_m", b.deck_thickness_m, d.deck_thickness_m, 2.0)?;
+        let deck_thickness_m = pos("deck_thickness_m", b.deck_thickness_m, d.deck_thickness_m, 0.05, 2.0)?;
         let girder_type =
             b.girder_type.or(d.girder_type).ok_or_else(|| invalid(&key("girder_type"), "(missing)", "give it here or in [bridge_defaults]"))?;
         let shape = girder_type
             .shape()
             .ok_or_else(|| invalid(&key("girder_type"), format!("{:?}", girder_type.name()), "has no AASHTO shape in the bridge room's table"))?;
         let (a0, i0, d0, yb0) = GirderSection::shape_defaults(shape);
-        let girder_area_m2 = num(&key("girder_area_m2"), b.girder_area_m2.or(d.girder_area_m2).unwrap_or(a0), 0.0, 10.0, true)?;
-        let girder_inertia_m4 = num(&key("girder_inertia_m4"), b.girder_inertia_m4.or(d.girder_inertia_m4).unwrap_or(i0), 0.0, 10.0, true)?;
-        let girder_depth_m = num(&key("girder_depth_m"), b.girder_depth_m.or(d.girder_depth_m).unwrap_or(d0), 0.0, 10.0, true)?;
+        let girder_area_m2 = num(&key("girder_area_m2"), b.girder_area_m2.or(d.girder_area_m2).unwrap_or(a0), 1e-3, 10.0, false)?;
+        let girder_inertia_m4 = num(&key("girder_inertia_m4"), b.girder_inertia_m4.or(d.girder_inertia_m4).unwrap_or(i0), 1e-6, 10.0, false)?;
+        let girder_depth_m = num(&key("girder_depth_m"), b.girder_depth_m.or(d.girder_depth_m).unwrap_or(d0), 0.05, 10.0, false)?;
         let girder_yb_m = num(&key("girder_yb_m"), b.girder_yb_m.or(d.girder_yb_m).unwrap_or(yb0), 0.0, girder_depth_m, true)?;
-        let girder_e_pa = pos("girder_e_pa", b.girder_e_pa, d.girder_e_pa, 1e12)?;
-        let deck_e_pa = pos("deck_e_pa", b.deck_e_pa, d.deck_e_pa, 1e12)?;
-        let density_kg_m3 = pos("density_kg_m3", b.density_kg_m3, d.density_kg_m3, 20_000.0)?;
+        let girder_e_pa = pos("girder_e_pa", b.girder_e_pa, d.girder_e_pa, 1e8, 1e12)?;
+        let deck_e_pa = pos("deck_e_pa", b.deck_e_pa, d.deck_e_pa, 1e8, 1e12)?;
+        let density_kg_m3 = pos("density_kg_m3", b.density_kg_m3, d.density_kg_m3, 100.0, 20_000.0)?;
         let poisson = num(&key("poisson"), need("poisson", b.poisson, d.poisson)?, 0.0, 0.49, false)?;
         let intermediate_diaphragms =
             b.intermediate_diaphragms
                 .or(d.intermediate_diaphragms)
                 .ok_or_else(|| invalid(&key("intermediate_diaphragms"), "(missing)", "give it here or in [bridge_defaults]"))? as usize;
-        let diaphragm_thickness_m = pos("diaphragm_thickness_m", b.diaphragm_thickness_m, d.diaphragm_thickness_m, 5.0)?;
+        let diaphragm_thickness_m = pos("diaphragm_thickness_m", b.diaphragm_thickness_m, d.diaphragm_thickness_m, 0.01, 5.0)?;
         let diaphragm_clearance_m = num(
             &key("diaphragm_clearance_m"),
             need("diaphragm_clearance_m", b.diaphragm_clearance_m, d.diaphragm_clearance_m)?,
@@ -142,8 +145,8 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
         }
         let barrier_mass_kg_per_m =
             num(&key("barrier_mass_kg_per_m"), need("barrier_mass_kg_per_m", b.barrier_mass_kg_per_m, d.barrier_mass_kg_per_m)?, 0.0, 1e5, false)?;
-        let element_length_m = pos("element_length_m", b.element_length_m, d.element_length_m, 100.0)?;
-        let element_width_m = pos("element_width_m", b.element_width_m, d.element_width_m, 100.0)?;
+        let element_length_m = pos("element_length_m", b.element_length_m, d.element_length_m, 1e-4, 100.0)?;
+        let element_width_m = pos("element_width_m", b.element_width_m, d.element_width_m, 1e-4, 100.0)?;
         if element_length_m > span_m / 4.0 {
             return Err(invalid(&key("element_length_m"), element_length_m, &format!("too coarse: at most span / 4 = {} m", span_m / 4.0)));
         }
@@ -156,7 +159,7 @@ pub fn check(d: &RawBridge, raw: &[RawBridge]) -> Result<Vec<Bridge>, Invalid> {
             ));
         }
         let calibrate_f1_hz = match b.calibrate_f1_hz.or(d.calibrate_f1_hz) {
-            Some(f) => Some(num(&key("calibrate_f1_hz"), f, 0.0, 1000.0, true)?),
+            Some(f) => Some(num(&key("calibrate_f1_hz"), f, 0.1, 1000.0, false)?),
             None => None,
         };
         let calibrate_like = b.calibrate_like.or(d.calibrate_like);
@@ -253,7 +256,7 @@ mod tests {
             ("girder_type = \"II\"", "girder_type = 2", "invalid type: integer `2`, expected a string"),
             ("girder_type = \"II\"\n", "", "`bridges[0].girder_type` = (missing): give it here or in [bridge_defaults]"),
             ("id = 1\n", "", "`bridges[0].id` = (missing)"),
-            ("span_m = 9.14", "span_m = 0.0", "`bridges[0].span_m` = 0: must be a finite number in (0, 500]"),
+            ("span_m = 9.14", "span_m = 0.0", "`bridges[0].span_m` = 0: must be a finite number in [1, 500]"),
             ("span_m = 9.14\n", "", "`bridges[0].span_m` = (missing): give it in this [[bridges]] entry or in [bridge_defaults]"),
             ("girders = 5", "girders = 1", "`bridges[0].girders` = 1: must be an integer in [2, 50]"),
             ("deck_width_m = 10.67", "deck_width_m = 8.0", "`bridges[0].deck_width_m` = 8: must exceed (girders - 1) x girder_spacing_m = 8.52 m"),

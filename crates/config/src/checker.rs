@@ -57,9 +57,11 @@ pub fn num(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<f64, In
         Ok(v)
     } else {
         let b = if lo_open { "(" } else { "[" };
-        Err(invalid(key, v, &format!("must be a finite number in {b}{lo}, {hi}]")))
+        Err(invalid(key, show(v), &format!("must be a finite number in {b}{}, {}]", show(lo), show(hi))))
     }
 }
+
+pub use digits::{show, sig};
 
 /// No value twice in one list.
 pub fn unique<T: PartialEq + Display>(key: &str, list: &[T]) -> Result<(), Invalid> {
@@ -96,6 +98,12 @@ pub fn one_of<'de, D: Deserializer<'de>, T: Copy>(d: D, table: &[(&str, T)]) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_number_out_of_range_reads_as_written() {
+        assert_eq!(num("a.b", 1e-300, 0.0, 1e15, true).map(|_| ()), Ok(()));
+        assert_eq!(num("a.b", -1e-300, 0.0, 1e15, true).unwrap_err().to_string(), "`a.b` = -1e-300: must be a finite number in (0, 1e15]");
+    }
 
     #[test]
     fn long_values_are_cut_with_their_length() {

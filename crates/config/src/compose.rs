@@ -29,7 +29,11 @@ pub fn compose(text: &str, path: &Path) -> Result<Option<String>, ConfigError> {
     // Syntax errors are the parser's to report, with their line: let it see the text.
     let Ok(doc) = text.parse::<toml::Table>() else { return Ok(None) };
     if !doc.contains_key("base") {
-        return Ok(None);
+        // `unset` removes keys of a base: without one it is a mistake, said as such.
+        return match doc.get("unset") {
+            Some(u) => Err(invalid(path, "unset", u, "needs a `base` to remove keys from (base = \"../pipeline.toml\", say)")),
+            None => Ok(None),
+        };
     }
     let merged = layered(doc, path, &mut Vec::new())?;
     toml::to_string(&merged)
@@ -177,6 +181,8 @@ mod tests {
         assert!(msg.contains("`base` = 3") && msg.contains("must be the path"), "{msg}");
         let msg = compose("base = \"missing.toml\"\n", &c).unwrap_err().to_string();
         assert!(msg.contains("missing.toml"), "{msg}");
+        let alone = compose("unset = [\"road.bands\"]\nseed = 1\n", &c).unwrap_err().to_string();
+        assert!(alone.contains("`unset` = [\"road.bands\"]: needs a `base`"), "{alone}");
         let msg = compose("base = \"a.toml\"\nunset = [\"road.bands\"]\n", &c).unwrap_err().to_string();
         assert!(msg.contains("`unset`") && msg.contains("road.bands"), "{msg}");
         assert_eq!(compose("seed = 1\n", &c).unwrap(), None);

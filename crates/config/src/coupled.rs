@@ -65,9 +65,10 @@ pub fn check(c: RawCoupled, load_cases: &[u8]) -> Result<CoupledPlan, Invalid> {
 /// The RK4 step against what the configuration alone fixes: the road band the fastest
 /// crossing feeds in, v n2 (`n2_cycle_per_m` from `[road]`, the fastest of `speeds_kmh`), at
 /// least 5 steps a period (the dt study in README.md: 2 ms, 5 steps at 120 km/h and n2 = 3,
-/// within 0.005 of IM), and the vehicle's highest frequency (`vehicle_hz`), 8 steps a period.
+/// within 0.005 of IM), the vehicle's highest frequency (`vehicle_hz`), 8 steps a period, and
+/// its dampers' fastest decay (`vehicle_damping_per_s`), a step per decay time.
 /// The bridge's modes are checked in the coupled stage, once they exist.
-pub fn check_step(c: &CoupledPlan, n2_cycle_per_m: f64, speeds_kmh: &[f64], vehicle_hz: f64) -> Result<(), Invalid> {
+pub fn check_step(c: &CoupledPlan, n2_cycle_per_m: f64, speeds_kmh: &[f64], vehicle_hz: f64, vehicle_damping_per_s: f64) -> Result<(), Invalid> {
     let v_max = speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
     let road_hz = v_max * n2_cycle_per_m;
     let (limit, why) = if 1.0 / (5.0 * road_hz) < 1.0 / (8.0 * vehicle_hz) {
@@ -77,6 +78,18 @@ pub fn check_step(c: &CoupledPlan, n2_cycle_per_m: f64, speeds_kmh: &[f64], vehi
     };
     if c.dt_s > limit * (1.0 + 1e-9) {
         return Err(invalid("coupled.dt_s", c.dt_s, &format!("must be at most {limit:.4e} s: {why}")));
+    }
+    // The dampers' fastest decay too: RK4 is stable for a real eigenvalue down to -2.78 / dt;
+    // one step per decay time leaves a margin of almost 3.
+    if vehicle_damping_per_s * c.dt_s > 1.0 {
+        return Err(invalid(
+            "coupled.dt_s",
+            c.dt_s,
+            &format!(
+                "must be at most {:.4e} s: the vehicle's dampers make a decay rate of {vehicle_damping_per_s:.4e} 1/s (largest eigenvalue of M^-1 C), which an explicit step must resolve (are the [vehicle] damping values in N s/m?)",
+                1.0 / vehicle_damping_per_s
+            ),
+        ));
     }
     Ok(())
 }

@@ -297,7 +297,7 @@ mod tests {
             (
                 "\"omega-table\"",
                 "\"explicit\"\nphi_n0_m3 = { good = -1e-6, poor = 1e-6 }",
-                "`road.phi_n0_m3.good` = -0.000001: must be a finite number in [0, 1]",
+                "`road.phi_n0_m3.good` = -1e-6: must be a finite number in [0, 1]",
             ),
             (
                 "\"omega-table\"",

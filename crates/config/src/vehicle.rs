@@ -70,7 +70,9 @@ impl TryFrom<RawVehicle> for VehiclePlan {
                 "a vehicle needs at least one body and one axle",
             ));
         }
-        let gravity = num("vehicle.gravity_m_s2", v.gravity_m_s2, 0.0, 100.0, false)?;
+        // Positive, and a planet's: the impact factor divides by the static deflection the weight
+        // makes (Eq. 8); below 1 m/s2 it vanishes into the dynamic part's round-off.
+        let gravity = num("vehicle.gravity_m_s2", v.gravity_m_s2, 1.0, 100.0, false)?;
         let mut bodies: Vec<Body> = Vec::new();
         for (i, b) in v.bodies.iter().enumerate() {
             let k = |f: &str| format!("vehicle.bodies[{i}].{f}");

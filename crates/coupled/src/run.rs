@@ -53,8 +53,21 @@ impl Crossing<'_> {
     /// contact leaves it, s.
     pub fn duration_s(&self) -> f64 {
         let length = self.vehicles.iter().map(|(v, _)| v.length_m()).fold(0.0, f64::max);
-        (self.approach_m + self.bridge.span_m + length) / self.speed_m_s + self.free_vibration_s
+        duration_s(self.approach_m, self.bridge.span_m, length, self.speed_m_s, self.free_vibration_s)
     }
+}
+
+/// How long a crossing runs: from the front axle `approach_m` before the bridge until
+/// `free_vibration_s` after the rear axle (`length_m` behind) leaves the span, s. The run and
+/// the checks that bound its cost before any work (`repro_plan::limits`, `repro simulate`)
+/// both use it.
+pub fn duration_s(approach_m: f64, span_m: f64, length_m: f64, speed_m_s: f64, free_vibration_s: f64) -> f64 {
+    (approach_m + span_m + length_m) / speed_m_s + free_vibration_s
+}
+
+/// The RK4 steps of a crossing of `duration_s` at step `dt_s` (the run's own count).
+pub fn steps(duration_s: f64, dt_s: f64) -> f64 {
+    (duration_s / dt_s).ceil()
 }
 
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -282,7 +295,7 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
         y_alone[off..off + v.dofs()].copy_from_slice(q.as_slice());
     }
     let t_end = c.duration_s();
-    let steps = (t_end / c.dt_s).ceil() as usize;
+    let steps = steps(t_end, c.dt_s) as usize;
     // Some contact is on the bridge in [t_on, t_off].
     let (t_on, t_off) = (c.approach_m / c.speed_m_s, (c.approach_m + b.span_m + length) / c.speed_m_s);
     let mut log = ContactLog::new((t_on, t_off));

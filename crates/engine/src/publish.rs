@@ -165,15 +165,15 @@ impl Destinations {
     pub fn check(&self) -> Vec<String> {
         let manifest_path = self.results.join("manifest.json");
         let Ok(bytes) = std::fs::read(&manifest_path) else {
-            // No manifest: files already there are an interrupted first publish.
-            let mut names: Vec<String> = std::fs::read_dir(&self.results)
+            // No manifest: files already there (results and figures) are an interrupted first publish.
+            let mut names: Vec<String> = [&self.results, &self.figures]
                 .into_iter()
-                .flatten()
-                .flatten()
+                .flat_map(|d| std::fs::read_dir(d).into_iter().flatten().flatten())
                 .map(|e| display(&e.path()))
-                .filter(|n| n.ends_with(".parquet") || n.ends_with(".md"))
+                .filter(|n| n.ends_with(".parquet") || n.ends_with(".md") || n.ends_with(".png"))
                 .collect();
             names.sort();
+            names.dedup();
             return names
                 .into_iter()
                 .map(|n| format!("{n}: published without a manifest.json (an interrupted first publish): a mixed set"))

@@ -143,6 +143,12 @@ pub struct Walk<'a, P> {
 impl<P: Sync> Walk<'_, P> {
     /// Visits the closure of `targets` in order; in `Execute` mode runs what is not fresh.
     pub fn walk(&self, targets: &[String], mode: Mode) -> Result<Vec<Report>, String> {
+        self.walk_each(targets, mode, &mut |_| {})
+    }
+
+    /// [`Walk::walk`], calling `each` with every stage's report as soon as the stage is done,
+    /// so a person (or a log) sees how far a run got.
+    pub fn walk_each(&self, targets: &[String], mode: Mode, each: &mut dyn FnMut(&Report)) -> Result<Vec<Report>, String> {
         let order = self.pipeline.closure(targets)?;
         let mut avail: BTreeMap<&'static str, Vec<Artifact>> = BTreeMap::new();
         let mut reports: Vec<Report> = Vec::new();
@@ -164,6 +170,7 @@ impl<P: Sync> Walk<'_, P> {
             if matches!(report.state, State::Fresh | State::Computed { .. }) {
                 avail.insert(stage.id(), report.outputs.clone());
             }
+            each(&report);
             reports.push(report);
         }
         Ok(reports)

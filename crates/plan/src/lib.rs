@@ -14,8 +14,8 @@ pub mod statistics;
 
 pub use confidence::ConfidencePlan;
 pub use config::{
-    compose, profile_points, profile_x0_m, read_bounded, read_text, Bridge, Cell, ConfigError, CoupledPlan, Design, FileFormat, MeasuredRoad,
-    ModesPlan, ReadError, RoadPlan, Source, VehiclePlan, Window, MAX_FILE_BYTES, MAX_PROFILE_BYTES,
+    checker, compose, profile_points, profile_x0_m, read_bounded, read_text, Bridge, Cell, ConfigError, CoupledPlan, Design, FileFormat,
+    MeasuredRoad, ModesPlan, ReadError, RoadPlan, Source, VehiclePlan, Window, MAX_FILE_BYTES, MAX_PROFILE_BYTES,
 };
 pub use figures::FiguresPlan;
 pub use statistics::StatisticsPlan;
@@ -113,8 +113,9 @@ impl Plan {
         let vehicle = VehiclePlan::try_from(raw.vehicle)?;
         let limits = Limits::try_from(raw.limits)?;
         limits.check_meshes(&bridges, &design)?;
-        let vehicle_hz = vehicle.truck.model().natural_frequencies_hz().last().copied().unwrap_or(0.0);
-        coupled::check_step(&coupled, road.n2_cycle_per_m, &design.speeds_kmh, vehicle_hz)?;
+        let model = vehicle.truck.model();
+        let vehicle_hz = model.natural_frequencies_hz().last().copied().unwrap_or(0.0);
+        coupled::check_step(&coupled, road.n2_cycle_per_m, &design.speeds_kmh, vehicle_hz, model.damping_rate_max_per_s())?;
         let spans: Vec<(u32, f64)> = bridges
             .iter()
             .filter(|b| design.main_bridges.contains(&b.id) || design.validation_bridges.contains(&b.id))
@@ -132,7 +133,8 @@ impl Plan {
         let confidence = confidence::check(raw.confidence, &design.road_classes)?;
         let figures = figures::check(raw.figures, &design)?;
         coupled::check_history_case(&coupled, &design)?;
-        limits.check_steps(&design, &bridges, road.approach_m, length, coupled.dt_s)?;
+        limits.check_profiles(&design, &bridges, &road)?;
+        limits.check_steps(&design, &bridges, &road, length, coupled.dt_s, coupled.free_vibration_periods)?;
         Ok(Plan { seed: raw.seed, design, road, modes, coupled, vehicle, statistics, confidence, figures, bridges })
     }
 }

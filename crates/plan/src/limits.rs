@@ -1,12 +1,16 @@
-//! `[limits]`: guards against runs that would take hours, checked before any work: the cost of
-//! the mesh and of the time step, estimated from the configuration alone, with the estimate in
-//! the message.
+//! `[limits]`: guards against runs that would take hours or exhaust memory, checked before any
+//! work: the mesh, the profile's samples and the time steps of a crossing (its free vibration
+//! included), estimated from the configuration alone, with the estimate in the message. The
+//! steps are the run's own count ([`coupled::run::duration_s`], [`coupled::run::steps`]); the
+//! only estimate is the first frequency of a bridge that the modes stage has not solved yet
+//! ([`f1_bound_hz`]).
 
 use serde::Deserialize;
 
-use config::checker::{invalid, Invalid};
+use config::checker::{invalid, show, sig, Invalid};
 use config::Bridge;
 use config::Design;
+use config::RoadPlan;
 
 /// Cost model of the modal solve, from `repro bench modes` (README): 4.6 s at 26 814 DOFs,
 /// growing as DOFs^1.34.
@@ -20,13 +24,15 @@ const STEP_S: f64 = 4.6e-6;
 pub struct RawLimits {
     /// Largest finite-element model of one bridge, in degrees of freedom.
     pub max_dofs: f64,
-    /// Most RK4 steps of one crossing (before its free vibration).
+    /// Most RK4 steps of one crossing, its free vibration included.
     pub max_steps_per_crossing: f64,
+    /// Most samples of one crossing's road profile (16 bytes each: elevation and slope).
+    pub max_profile_points: f64,
 }
 
 impl Default for RawLimits {
     fn default() -> Self {
-        Self { max_dofs: 200_000.0, max_steps_per_crossing: 1_000_000.0 }
+        Self { max_dofs: 200_000.0, max_steps_per_crossing: 1_000_000.0, max_profile_points: 10_000_000.0 }
     }
 }
 
@@ -35,6 +41,7 @@ impl Default for RawLimits {
 pub struct Limits {
     pub max_dofs: f64,
     pub max_steps_per_crossing: f64,
+    pub max_profile_points: f64,
 }
 
 impl TryFrom<RawLimits> for Limits {
@@ -42,12 +49,15 @@ impl TryFrom<RawLimits> for Limits {
 
     fn try_from(l: RawLimits) -> Result<Self, Invalid> {
         if !(l.max_dofs >= 1000.0 && l.max_dofs <= 1e8) {
-            return Err(invalid("limits.max_dofs", l.max_dofs, "must be a number in [1000, 1e8]"));
+            return Err(invalid("limits.max_dofs", show(l.max_dofs), "must be a number in [1000, 1e8]"));
         }
         if !(l.max_steps_per_crossing >= 1000.0 && l.max_steps_per_crossing <= 1e10) {
-            return Err(invalid("limits.max_steps_per_crossing", l.max_steps_per_crossing, "must be a number in [1000, 1e10]"));
+            return Err(invalid("limits.max_steps_per_crossing", show(l.max_steps_per_crossing), "must be a number in [1000, 1e10]"));
         }
-        Ok(Limits { max_dofs: l.max_dofs, max_steps_per_crossing: l.max_steps_per_crossing })
+        if !(l.max_profile_points >= 1000.0 && l.max_profile_points <= 1e9) {
+            return Err(invalid("limits.max_profile_points", show(l.max_profile_points), "must be a number in [1000, 1e9]"));
+        }
+        Ok(Limits { max_dofs: l.max_dofs, max_steps_per_crossing: l.max_steps_per_crossing, max_profile_points: l.max_profile_points })
     }
 }
 
@@ -94,38 +104,127 @@ impl Limits {
         ))
     }
 
-    /// The time step's cost: RK4 steps of the slowest crossing against
-    /// `max_steps_per_crossing`, with the design's total shown. Needs the checked `[design]`,
-    /// `[[bridges]]` (their spans), `road.approach_m`, the vehicle's length (front to rear
-    /// axle) and `coupled.dt_s`.
-    pub fn check_steps(&self, d: &Design, bridges: &[Bridge], approach_m: f64, vehicle_length_m: f64, dt_s: f64) -> Result<(), Invalid> {
-        let max_steps = self.max_steps_per_crossing;
-        let steps = |span_m: f64, kmh: f64| (approach_m + span_m + vehicle_length_m) / (kmh / 3.6) / dt_s;
-        let slowest = d.speeds_kmh.iter().copied().fold(f64::INFINITY, f64::min);
-        let mut worst = (0.0, 0);
-        let mut total = 0.0;
-        for id in d.bridges() {
-            let Some(b) = bridges.iter().find(|b| b.id == id) else { continue };
-            let s = steps(b.span_m, slowest);
-            if s > worst.0 {
-                worst = (s, id);
+    /// Each bridge's profile against `max_profile_points`: the samples from the start behind the
+    /// approach to the end of the run-out, at `road.spacing_m`.
+    pub fn check_profiles(&self, d: &Design, bridges: &[Bridge], road: &RoadPlan) -> Result<(), Invalid> {
+        for b in bridges.iter().filter(|b| d.bridges().contains(&b.id)) {
+            let points = (b.span_m + road.run_out_m + road.approach_m + road.lead_m) / road.spacing_m + 1.0;
+            if points > self.max_profile_points {
+                return Err(invalid(
+                    "road.spacing_m",
+                    show(road.spacing_m),
+                    &format!(
+                        "too fine: bridge {}'s profile would have {} samples ({} of memory a crossing), more than limits.max_profile_points = {}",
+                        b.id,
+                        sig(points, 4),
+                        bytes(16.0 * points),
+                        show(self.max_profile_points)
+                    ),
+                ));
             }
-            let per_class: f64 = d.speeds_kmh.iter().map(|v| steps(b.span_m, *v)).sum();
-            total += per_class * (d.load_cases.len() * d.road_classes.len()) as f64 * d.replicates as f64;
         }
-        if worst.0 <= max_steps {
+        Ok(())
+    }
+
+    /// The free vibration against the profile and the steps of every crossing against
+    /// `max_steps_per_crossing`, with the design's total shown. The free vibration lasts
+    /// `coupled.free_vibration_periods` periods of the first mode, which the modes stage has not
+    /// solved yet: its frequency is bounded from below ([`f1_bound_hz`]), so the check errs on the
+    /// long side. Needs the checked `[design]`, `[[bridges]]`, `[road]`, the vehicle's length
+    /// (front to rear axle) and `coupled.dt_s` and `free_vibration_periods`.
+    pub fn check_steps(
+        &self,
+        d: &Design,
+        bridges: &[Bridge],
+        road: &RoadPlan,
+        vehicle_length_m: f64,
+        dt_s: f64,
+        periods: f64,
+    ) -> Result<(), Invalid> {
+        let max_steps = self.max_steps_per_crossing;
+        let fastest = d.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
+        let mut worst: Option<(f64, f64, u32, f64, f64)> = None; // (steps, free_s, bridge, km/h, travel_s)
+        let mut total = 0.0;
+        for b in bridges.iter().filter(|b| d.bridges().contains(&b.id)) {
+            let free_s = periods / f1_bound_hz(b, bridges);
+            // The profile must hold the front axle until the free vibration ends (the run's check).
+            let reach_m = vehicle_length_m + fastest * free_s;
+            if reach_m > road.run_out_m {
+                return Err(invalid(
+                    "road.run_out_m",
+                    show(road.run_out_m),
+                    &format!(
+                        "must exceed the vehicle's length ({} m) plus the free-vibration distance: at {} km/h, coupled.free_vibration_periods = {} periods of bridge {}'s first mode (at least {} Hz, estimated) take {} s, {} m (raise road.run_out_m or lower coupled.free_vibration_periods)",
+                        sig(vehicle_length_m, 4),
+                        sig(fastest * 3.6, 6),
+                        show(periods),
+                        b.id,
+                        sig(f1_bound_hz(b, bridges), 3),
+                        sig(free_s, 3),
+                        sig(reach_m, 4)
+                    ),
+                ));
+            }
+            for &kmh in &d.speeds_kmh {
+                let travel_s = coupled::run::duration_s(road.approach_m, b.span_m, vehicle_length_m, kmh / 3.6, 0.0);
+                let s = coupled::run::steps(travel_s + free_s, dt_s);
+                total += s * (d.load_cases.len() * d.road_classes.len()) as f64 * d.replicates as f64;
+                if worst.is_none_or(|w| s > w.0) {
+                    worst = Some((s, free_s, b.id, kmh, travel_s));
+                }
+            }
+        }
+        let Some((steps, free_s, id, kmh, travel_s)) = worst else { return Ok(()) };
+        if steps <= max_steps {
             return Ok(());
         }
-        Err(invalid(
-            "coupled.dt_s",
-            dt_s,
-            &format!(
-                "too fine: the slowest crossing (bridge {}, {slowest} km/h) takes {:.3e} RK4 steps (more than limits.max_steps_per_crossing = {max_steps}, not counting free vibration); the design {total:.3e} steps, about {} of CPU at 4.6 us per step",
-                worst.1,
-                worst.0,
-                duration(total * STEP_S)
-            ),
-        ))
+        let why = format!(
+            "the slowest crossing (bridge {id}, {} km/h) takes {} RK4 steps ({} s on the road, {} s of free vibration), more than limits.max_steps_per_crossing = {}; the design {} steps, about {} of CPU at 4.6 us per step",
+            sig(kmh, 6),
+            sig(steps, 4),
+            sig(travel_s, 4),
+            sig(free_s, 4),
+            show(max_steps),
+            sig(total, 4),
+            duration(total * STEP_S)
+        );
+        // The key that drives the cost: the free vibration when it is most of the time.
+        if free_s > travel_s {
+            Err(invalid("coupled.free_vibration_periods", show(periods), &format!("too long: {why}")))
+        } else {
+            Err(invalid("coupled.dt_s", show(dt_s), &format!("too fine: {why}")))
+        }
+    }
+}
+
+/// A low estimate of bridge `b`'s first vertical-bending frequency, Hz, before the modes stage
+/// solves it, for the cost bounds only (no stage reads it). With `calibrate_f1_hz` it is that
+/// target: the stage scales the stiffness to meet it exactly. Otherwise it is half the simply
+/// supported beam's f1 = (pi / 2 L^2) sqrt(EI / m) of the girders alone (the deck's composite
+/// action only stiffens the bridge) with every mass of the cross-section; for `calibrate_like`
+/// it is scaled by the reference's target over twice the reference's beam value, never up.
+/// A margin of 2, not a proof: the run checks the profile against the solved frequency too.
+pub fn f1_bound_hz(b: &Bridge, bridges: &[Bridge]) -> f64 {
+    if let Some(f) = b.calibrate_f1_hz {
+        return f;
+    }
+    let beam = |b: &Bridge| {
+        let ei = b.girders as f64 * b.girder_e_pa * b.girder_inertia_m4;
+        let m = b.density_kg_m3 * (b.girders as f64 * b.girder_area_m2 + b.deck_width_m * b.deck_thickness_m) + b.barrier_mass_kg_per_m;
+        std::f64::consts::PI / (2.0 * b.span_m * b.span_m) * (ei / m).sqrt()
+    };
+    let own = 0.5 * beam(b);
+    let scale = b.calibrate_like.and_then(|id| bridges.iter().find(|r| r.id == id)).and_then(|r| r.calibrate_f1_hz.map(|t| t / (2.0 * beam(r))));
+    own * scale.unwrap_or(1.0).min(1.0)
+}
+
+fn bytes(b: f64) -> String {
+    if b < 1e6 {
+        format!("{} kB", sig(b / 1e3, 3))
+    } else if b < 1e9 {
+        format!("{} MB", sig(b / 1e6, 3))
+    } else {
+        format!("{} GB", sig(b / 1e9, 3))
     }
 }
 
@@ -189,8 +288,30 @@ mod tests {
     }
 
     #[test]
+    fn the_paper_passes_and_a_long_free_vibration_names_its_key() {
+        let text = include_str!("../../../pipeline.toml");
+        let plan = crate::Plan::parse(text, std::path::Path::new("p.toml")).unwrap();
+        for b in &plan.bridges {
+            let f = f1_bound_hz(b, &plan.bridges);
+            assert!(f > 0.5 && f < 20.0, "bridge {}: {f}", b.id);
+        }
+        let e =
+            crate::Plan::parse(&text.replacen("free_vibration_periods = 1.0", "free_vibration_periods = 100.0", 1), std::path::Path::new("p.toml"))
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("`road.run_out_m` = 40: must exceed the vehicle's length") && e.contains("coupled.free_vibration_periods = 100"), "{e}");
+        let long =
+            text.replacen("free_vibration_periods = 1.0", "free_vibration_periods = 100.0", 1).replacen("run_out_m = 40.0", "run_out_m = 9000.0", 1);
+        let e = crate::Plan::parse(&long.replacen("dt_s = 0.002", "dt_s = 0.00002", 1), std::path::Path::new("p.toml")).unwrap_err().to_string();
+        assert!(e.contains("`coupled.free_vibration_periods` = 100: too long") || e.contains("`coupled.dt_s` = 2e-5: too fine"), "{e}");
+        let e =
+            crate::Plan::parse(&text.replacen("spacing_m = 0.05", "spacing_m = 1e-9", 1), std::path::Path::new("p.toml")).unwrap_err().to_string();
+        assert!(e.contains("`road.spacing_m` = 1e-9: too fine: bridge") && e.contains("limits.max_profile_points = 10000000"), "{e}");
+    }
+
+    #[test]
     fn limits_default_and_are_bounded() {
-        assert_eq!(limits("").unwrap(), Limits { max_dofs: 200_000.0, max_steps_per_crossing: 1_000_000.0 });
+        assert_eq!(limits("").unwrap(), Limits { max_dofs: 200_000.0, max_steps_per_crossing: 1_000_000.0, max_profile_points: 10_000_000.0 });
         assert_eq!(limits("max_dofs = 1e4").unwrap().max_dofs, 1e4);
         assert_eq!(limits("max_dofs = 10").unwrap_err(), "`limits.max_dofs` = 10: must be a number in [1000, 1e8]");
         assert!(limits("max_steps_per_crossing = nan").unwrap_err().starts_with("`limits.max_steps_per_crossing` = NaN"));
@@ -199,7 +320,7 @@ mod tests {
 
     #[test]
     fn a_mesh_is_sized_from_its_layout_and_named_by_its_finer_direction() {
-        let l = Limits { max_dofs: 1000.0, max_steps_per_crossing: 1e6 };
+        let l = Limits { max_dofs: 1000.0, max_steps_per_crossing: 1e6, max_profile_points: 1e7 };
         // span 9 m at 1.5 m: 6 elements along x; across, 0.5 + 4 x 2 + 0.5 m at 1 m: 1 + 4 x 2 + 1 = 10.
         // 6 x 7 x 11 = 462 DOFs.
         assert!(l.check_meshes(&[bridge(1, 1.5, None)], &design(vec![60.0])).is_ok());
@@ -214,13 +335,38 @@ mod tests {
 
     #[test]
     fn the_slowest_crossing_bounds_the_time_step() {
-        // (20 + 9 + 6) m at 36 km/h = 10 m/s: 3.5 s, 3500 steps of 1 ms, within 3600.
-        let l = Limits { max_dofs: 1e5, max_steps_per_crossing: 3600.0 };
+        // (20 + 9 + 6) m at 36 km/h = 10 m/s: 3.5 s, 3500 steps of 1 ms, within 3600 without
+        // free vibration.
+        let l = Limits { max_dofs: 1e5, max_steps_per_crossing: 3600.0, max_profile_points: 1e7 };
         let b = [bridge(1, 1.5, None)];
-        assert!(l.check_steps(&design(vec![36.0, 72.0]), &b, 20.0, 6.0, 1e-3).is_ok());
-        let e = l.check_steps(&design(vec![72.0, 30.0]), &b, 20.0, 6.0, 1e-3).unwrap_err().to_string();
+        let road = |approach_m: f64| RoadPlan {
+            convention: None,
+            phi_n0_m3: Default::default(),
+            n1_cycle_per_m: 0.01,
+            n2_cycle_per_m: 3.0,
+            bands: 200,
+            spacing_m: 0.05,
+            approach_m,
+            lead_m: 15.0,
+            run_out_m: 40.0,
+            sample_replicates: 1,
+            periodogram_points: 256,
+            measured: None,
+        };
+        assert!(l.check_steps(&design(vec![36.0, 72.0]), &b, &road(20.0), 6.0, 1e-3, 0.0).is_ok());
+        let e = l.check_steps(&design(vec![72.0, 30.0]), &b, &road(20.0), 6.0, 1e-3, 0.0).unwrap_err().to_string();
         // 4200 steps at 30 km/h; the design: (4200 + 1750) x 2 load cases x 1 class x 10 replicates = 1.19e5.
-        assert!(e.starts_with("`coupled.dt_s` = 0.001: too fine: the slowest crossing (bridge 1, 30 km/h) takes 4.200e3 RK4 steps"), "{e}");
-        assert!(e.contains("the design 1.190e5 steps, about 1 s of CPU"), "{e}");
+        assert!(e.starts_with("`coupled.dt_s` = 0.001: too fine: the slowest crossing (bridge 1, 30 km/h) takes 4200 RK4 steps (4.2 s on the road, 0 s of free vibration)"), "{e}");
+        assert!(e.contains("the design 119000 steps, about 1 s of CPU"), "{e}");
+        // The free vibration counts: one period of this beam's low estimate is most of the time.
+        // This beam's low estimate: half of pi / (2 L^2) sqrt(EI / m) = 6.26 Hz.
+        let f = f1_bound_hz(&b[0], &b);
+        assert!((f - 6.26).abs() < 0.01, "{f}");
+        // 100 periods, 16 s, need 166 m of run-out at 36 km/h.
+        let e = l.check_steps(&design(vec![36.0]), &b, &road(0.0), 6.0, 1e-3, 100.0).unwrap_err().to_string();
+        assert!(e.starts_with("`road.run_out_m` = 40: must exceed the vehicle's length (6 m) plus the free-vibration distance: at 36 km/h"), "{e}");
+        let far = RoadPlan { run_out_m: 200.0, ..road(0.0) };
+        let e = l.check_steps(&design(vec![36.0]), &b, &far, 6.0, 1e-3, 100.0).unwrap_err().to_string();
+        assert!(e.starts_with("`coupled.free_vibration_periods` = 100: too long: the slowest crossing (bridge 1, 36 km/h) takes 17478 RK4 steps (1.5 s on the road, 15.98 s of free vibration)"), "{e}");
     }
 }

@@ -84,7 +84,7 @@ pub struct Iri {
 pub enum IriError {
     #[error("the profile is {length_m:.2} m long: IRI needs more than the {INIT_M} m of the initialisation")]
     TooShort { length_m: f64 },
-    #[error("spacing {0} m: must be positive and at most 0.3 m (the longest interval ASTM E1926 admits)")]
+    #[error("spacing {0} m: must be in [1e-4, 0.3] m (0.3 m is the longest interval ASTM E1926 admits)")]
     Spacing(f64),
     #[error("segment length {0} m: must be finite and at least the spacing")]
     Segment(f64),
@@ -93,7 +93,7 @@ pub enum IriError {
 /// IRI (ASTM E1926) of elevations `y` (m) sampled every `dx` m, overall and per `segment_m`.
 #[allow(non_snake_case)]
 pub fn iri(y: &[f64], dx: f64, segment_m: f64) -> Result<Iri, IriError> {
-    if !(dx > 0.0 && dx <= 0.3) {
+    if !(1e-4..=0.3).contains(&dx) {
         return Err(IriError::Spacing(dx));
     }
     if !(segment_m >= dx && segment_m.is_finite()) {

@@ -36,6 +36,7 @@
 //! median step (relatively); otherwise [`Measured::uniform`] resamples to the median step by
 //! linear interpolation, and steps longer than 1.5 x the median are reported as gaps.
 
+use digits::show;
 use thiserror::Error;
 
 use super::synth::Profile;
@@ -127,9 +128,38 @@ fn unit_scale(unit: &str, distance: bool) -> Option<f64> {
 fn number(tok: &str, line: usize, what: &str) -> Result<f64, ReadError> {
     let v: f64 = tok.trim().parse().map_err(|_| at(line, format!("{what} {:?} is not a number", tok.trim())))?;
     if !v.is_finite() {
-        return Err(at(line, format!("{what} {v} is not finite")));
+        return Err(at(line, format!("{what} {} is not finite", show(v))));
     }
     Ok(v)
+}
+
+/// What no road profile holds, refused with the line: a sample step finer than 0.1 mm (no
+/// profiler samples so finely: is the distance column's unit right?), a profile longer than
+/// 10 000 km, an elevation beyond 10 km of its datum. Inside these, a profile far from any road
+/// still reads, with a warning ([`Measured::warnings`]).
+pub const MIN_STEP_M: f64 = 1e-4;
+pub const MAX_LENGTH_M: f64 = 1e7;
+pub const MAX_ELEVATION_M: f64 = 1e4;
+
+/// A distance in metres, from a value in the file's unit: finite, and within [`MAX_LENGTH_M`].
+fn distance_m(v: f64, scale: f64, line: usize) -> Result<f64, ReadError> {
+    let x = v * scale;
+    if !(x.abs() <= MAX_LENGTH_M) {
+        return Err(at(line, format!("distance {} is {} m: beyond any road (at most {MAX_LENGTH_M:e} m)", show(v), show(x))));
+    }
+    Ok(x)
+}
+
+/// An elevation in metres, from a value in the file's unit: within [`MAX_ELEVATION_M`].
+fn elevation_m(v: f64, scale: f64, line: usize) -> Result<f64, ReadError> {
+    let z = v * scale;
+    if !(z.abs() <= MAX_ELEVATION_M) {
+        return Err(at(
+            line,
+            format!("elevation {} is {} m: beyond any road (at most {MAX_ELEVATION_M:e} m from the datum; is the unit right?)", show(v), show(z)),
+        ));
+    }
+    Ok(z)
 }
 
 /// Reads a CSV profile (see the module docs).
@@ -166,9 +196,9 @@ pub fn read_csv(text: &str) -> Result<Measured, ReadError> {
         if f.len() != cols.len() {
             return Err(at(line, format!("{} field(s), the header has {}", f.len(), cols.len())));
         }
-        x_m.push(number(f[0], line, "distance")? * xs);
+        x_m.push(distance_m(number(f[0], line, "distance")?, xs, line)?);
         for (k, t) in tracks.iter_mut().enumerate() {
-            t.elevation_m.push(number(f[k + 1], line, "elevation")? * scales[k]);
+            t.elevation_m.push(elevation_m(number(f[k + 1], line, "elevation")?, scales[k], line)?);
         }
         lines.push(line);
     }
@@ -182,7 +212,13 @@ fn check_x(x: &[f64], lines: &[usize]) -> Result<(), ReadError> {
     }
     for i in 1..x.len() {
         if x[i] <= x[i - 1] {
-            return Err(at(lines[i], format!("distance {} m does not increase (previous sample {} m)", x[i], x[i - 1])));
+            return Err(at(lines[i], format!("distance {} m does not increase (previous sample {} m)", show(x[i]), show(x[i - 1]))));
+        }
+        if x[i] - x[i - 1] < MIN_STEP_M {
+            return Err(at(
+                lines[i],
+                format!("distance {} m is {} m after the previous sample: finer than {MIN_STEP_M:e} m, which no profiler samples (is the distance unit right?)", show(x[i]), show(x[i] - x[i - 1])),
+            ));
         }
     }
     Ok(())
@@ -217,6 +253,7 @@ pub fn read_erd(text: &str) -> Result<Measured, ReadError> {
     if dx <= 0.0 {
         return Err(at(l2, format!("sample interval {dx}: must be positive")));
     }
+    let declared_m = dx * (npts - 1) as f64;
     let (nchan, npts) = (nchan as usize, npts as usize);
     let (mut units, mut scale, mut xunit, mut names) = (vec!["m".to_string(); nchan], vec![1.0; nchan], "m".to_string(), Vec::new());
     let mut end = None;
@@ -247,6 +284,16 @@ pub fn read_erd(text: &str) -> Result<Measured, ReadError> {
     }
     let Some(end) = end else { return Err(at(text.lines().count().max(1), "no END line closes the header")) };
     let xs = unit_scale(&xunit, true).ok_or_else(|| at(end, format!("XUNITS {xunit:?}: unknown distance unit (m, mm, cm, km, in, ft, mi)")))?;
+    let step_m = dx * xs;
+    if !(step_m >= MIN_STEP_M) {
+        return Err(at(
+            l2,
+            format!("sample interval {} ({} m): finer than {MIN_STEP_M:e} m, which no profiler samples (is XUNITS right?)", show(dx), show(step_m)),
+        ));
+    }
+    if !(declared_m * xs <= MAX_LENGTH_M) {
+        return Err(at(l2, format!("{npts} samples every {step_m:e} m make {:e} m: beyond any road (at most {MAX_LENGTH_M:e} m)", declared_m * xs)));
+    }
     let mut factor = Vec::new();
     for (k, u) in units.iter().enumerate() {
         let s = unit_scale(u, false)
@@ -268,7 +315,7 @@ pub fn read_erd(text: &str) -> Result<Measured, ReadError> {
                 return Err(at(line, format!("more data than the {npts} samples x {nchan} channel(s) the format line declares")));
             }
             let k = count % nchan;
-            tracks[k].elevation_m.push(number(tok, line, "value")? * factor[k]);
+            tracks[k].elevation_m.push(elevation_m(number(tok, line, "value")?, factor[k], line)?);
             count += 1;
         }
     }
@@ -288,6 +335,27 @@ pub fn read(text: &str, format: Format) -> Result<Measured, ReadError> {
 }
 
 impl Measured {
+    /// What makes this profile unlike any road, for a warning (it is still read): elevations
+    /// spanning more than 100 m, or a slope steeper than 1 in 2 between samples.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for t in &self.tracks {
+            let (lo, hi) = t.elevation_m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| (a.min(*z), b.max(*z)));
+            if hi - lo > 100.0 {
+                out.push(format!(
+                    "track {}: elevations span {} m, more than any road's 100 m (are they in millimetres?)",
+                    t.name,
+                    digits::sig(hi - lo, 4)
+                ));
+            }
+            let steep = self.x_m.windows(2).zip(t.elevation_m.windows(2)).map(|(x, z)| ((z[1] - z[0]) / (x[1] - x[0])).abs()).fold(0.0, f64::max);
+            if steep > 0.5 {
+                out.push(format!("track {}: a slope of {} between samples, steeper than any road's 0.5", t.name, digits::sig(steep, 4)));
+            }
+        }
+        out
+    }
+
     /// The median step of the file, m.
     pub fn median_spacing_m(&self) -> f64 {
         let mut d: Vec<f64> = self.x_m.windows(2).map(|w| w[1] - w[0]).collect();
@@ -497,7 +565,22 @@ mod tests {
         assert!(matches!(wild.uniform(0), Err(ReadError::Resample { .. })));
         // A declared sample count far beyond the data is an error, not an allocation.
         let huge = ERD.replace("      4,     -1,", " 999999999999,     -1,");
-        assert!(read_erd(&huge).unwrap_err().to_string().contains("value(s) where the format line declares"));
+        let e = read_erd(&huge).unwrap_err().to_string();
+        assert!(e.contains("beyond any road") || e.contains("value(s) where the format line declares"), "{e}");
+        // Beyond any road: a step finer than 0.1 mm, an overflowing distance, a 10 km elevation.
+        let e = read_csv("x_m,elevation_m\n0,0\n1e-300,0\n").unwrap_err().to_string();
+        assert!(e.starts_with("line 3: distance 1e-300 m is 1e-300 m after the previous sample: finer than 1e-4 m"), "{e}");
+        let e = read_csv("x_km,elevation_m\n0,0\n1e306,0\n").unwrap_err().to_string();
+        assert!(e.starts_with("line 3: distance 1e306 is inf m: beyond any road"), "{e}");
+        let e = read_csv("x_m,elevation_m\n0,0\n1,1e160\n").unwrap_err().to_string();
+        assert!(e.starts_with("line 3: elevation 1e160 is 1e160 m: beyond any road"), "{e}");
+        let e = read_erd(&ERD.replace("       0.2500,", " 1e-300,")).map(|_| ()).unwrap_err().to_string();
+        assert!(e.starts_with("line 2: sample interval 1e-300"), "{e}");
+        // Far from a road but possible: read, with warnings.
+        let mm = read_csv("x_m,elevation_m\n0,0\n1,150\n2,0\n").unwrap();
+        let w = mm.warnings();
+        assert!(w.len() == 2 && w[0].contains("elevations span 150 m") && w[1].contains("a slope of 150"), "{w:?}");
+        assert!(read_csv("x_m,elevation_m\n0,0\n1,0.01\n2,0\n").unwrap().warnings().is_empty());
     }
 
     #[test]

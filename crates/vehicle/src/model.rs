@@ -93,6 +93,24 @@ impl VehicleModel {
         f
     }
 
+    /// The fastest decay rate its dampers impose on a rigid surface, 1/s: the largest eigenvalue
+    /// of M^-1 (C + sum c_c a_c a_c^T), the real eigenvalue an overdamped mode tends to. An
+    /// explicit integrator's step must resolve it as it resolves the frequencies.
+    pub fn damping_rate_max_per_s(&self) -> f64 {
+        if self.dofs() == 0 {
+            return 0.0;
+        }
+        let mut c = self.damping.clone();
+        for ct in &self.contacts {
+            if let ContactKind::Tyre { c: cc, a, .. } = &ct.kind {
+                c += a * a.transpose() * *cc;
+            }
+        }
+        let l = self.mass.clone().cholesky().expect("mass matrix is positive definite").l();
+        let li = l.clone().try_inverse().expect("regular");
+        (&li * c * li.transpose()).symmetric_eigen().eigenvalues.iter().fold(0.0, |a: f64, r| a.max(*r))
+    }
+
     /// Front-to-rear contact length, m.
     pub fn length_m(&self) -> f64 {
         -self.contacts.iter().map(|c| c.x_m).fold(0.0, f64::min)
