@@ -101,8 +101,12 @@ fn sweep(base: &str, file: &str, extra: &[(&str, &str)], args: &[&str], values: 
 
 #[test]
 fn every_configuration_number_at_every_magnitude_runs_or_is_refused_before_any_write() {
-    let base = include_str!("data/faults.toml");
-    let (n, bad) = sweep(base, "pipeline.toml", &[], &["run", "all"], &magnitudes(1, 2));
+    // The optional [limits] table too, at its defaults.
+    let base = format!(
+        "{}\n[limits]\nmax_dofs = 200000\nmax_steps_per_crossing = 1000000\nmax_profile_points = 10000000\n",
+        include_str!("data/faults.toml")
+    );
+    let (n, bad) = sweep(&base, "pipeline.toml", &[], &["run", "all"], &magnitudes(1, 2));
     assert!(n > 300, "{n} runs");
     assert!(bad.is_empty(), "{} of {n}:\n{}", bad.len(), bad.join("\n"));
 }
@@ -131,6 +135,10 @@ fn every_profile_number_at_every_magnitude_reads_or_is_refused_before_any_write(
             .collect::<Vec<_>>()
             .join("\n")
     };
+    let base = tempfile::tempdir().unwrap();
+    std::fs::write(base.path().join("p.csv"), &csv).unwrap();
+    std::fs::write(base.path().join("pipeline.toml"), include_str!("../pipeline.toml")).unwrap();
+    assert_eq!(run(base.path(), &["road", "p.csv", "--out", "out"]).0, Some(0), "the unmutated CSV profile reads");
     let rows = [1, 2, 1000, 2000];
     let keys = as_keys(&csv, &rows);
     let values = magnitudes(5, 3);
@@ -155,5 +163,36 @@ fn every_profile_number_at_every_magnitude_reads_or_is_refused_before_any_write(
         }
     }
     assert!(total > 80, "{total} runs");
+    assert!(failures.is_empty(), "{} of {total}:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn every_erd_header_number_at_every_magnitude_reads_or_is_refused_before_any_write() {
+    // An ERD profile: its format line's sample count and interval, and its scale factors.
+    let data: String = (0..2000).map(|j| format!("{:.3} {:.3}\n", ((j * 7) % 13) as f64, ((j * 5) % 11) as f64)).collect();
+    let erd = |samples: &str, interval: &str, scale: &str| {
+        format!("ERDFILEV2.00\n      2, {samples},     -1,      1,      5, {interval},     -1,\nTITLE   fuzz\nUNITSNAMmm      mm\nSCALFACT{scale}     1.0\nXUNITS  m\nEND\n{data}")
+    };
+    let config = include_str!("../pipeline.toml");
+    let base = tempfile::tempdir().unwrap();
+    std::fs::write(base.path().join("p.erd"), erd("2000", "0.05", "1.0")).unwrap();
+    std::fs::write(base.path().join("pipeline.toml"), config).unwrap();
+    assert_eq!(run(base.path(), &["road", "p.erd", "--out", "out"]).0, Some(0), "the unmutated ERD profile reads");
+    let mut failures = Vec::new();
+    let mut total = 0;
+    for v in magnitudes(6, 4) {
+        for (samples, interval, scale) in [(v.as_str(), "0.05", "1.0"), ("2000", v.as_str(), "1.0"), ("2000", "0.05", v.as_str())] {
+            total += 1;
+            let d = tempfile::tempdir().unwrap();
+            std::fs::write(d.path().join("p.erd"), erd(samples, interval, scale)).unwrap();
+            std::fs::write(d.path().join("pipeline.toml"), config).unwrap();
+            let (code, err) = run(d.path(), &["road", "p.erd", "--out", "out"]);
+            let wrote = d.path().join("out").exists();
+            if !(code == Some(0) || (code == Some(2) && !wrote)) {
+                failures.push(format!("samples {samples} interval {interval} scale {scale}: exit {code:?}, wrote {wrote}: {err}"));
+            }
+        }
+    }
+    assert!(total >= 27, "{total} runs");
     assert!(failures.is_empty(), "{} of {total}:\n{}", failures.len(), failures.join("\n"));
 }
