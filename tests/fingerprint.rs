@@ -238,9 +238,9 @@ fn read_by_rustc() -> BTreeMap<String, Vec<String>> {
 
 /// The files rustc read that a package's entries miss.
 fn uncovered(table: &Table, read: &BTreeMap<String, Vec<String>>) -> Vec<String> {
-    read.iter()
-        .flat_map(|(pkg, files)| files.iter().filter(|f| !table[pkg].contains_key(&format!("file {f}"))).map(move |f| format!("{pkg}: {f}")))
-        .collect()
+    // A manifest rustc read (cargo names the workspace's for its `[lints]`) is a `manifest` entry.
+    let covered = |pkg: &str, f: &str| table[pkg].contains_key(&format!("file {f}")) || table[pkg].contains_key(&format!("manifest {f}"));
+    read.iter().flat_map(|(pkg, files)| files.iter().filter(|f| !covered(pkg, f)).map(move |f| format!("{pkg}: {f}"))).collect()
 }
 
 /// Sound against the compiler: every file rustc read to build a workspace library is in that

@@ -56,7 +56,17 @@ fn each_layer_depends_only_on_the_layers_below() {
             "repro-fingerprint" => vec![],
             "repro-config" => vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-digits"],
             "repro-study" => {
-                vec!["repro-bridge", "repro-road", "repro-vehicle", "repro-coupled", "repro-codes", "repro-rng", "repro-config", "repro-engine"]
+                vec![
+                    "repro-bridge",
+                    "repro-road",
+                    "repro-vehicle",
+                    "repro-coupled",
+                    "repro-codes",
+                    "repro-rng",
+                    "repro-config",
+                    "repro-engine",
+                    "repro-digits",
+                ]
             }
             "repro-stage-modes" => vec!["repro-bridge", "repro-rng", "repro-engine"],
             "repro-stage-profiles" | "repro-stage-coupled" => vec![

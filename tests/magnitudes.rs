@@ -77,7 +77,15 @@ fn mutations(text: &str, values: &[String]) -> Vec<(usize, String)> {
 
 /// Runs every mutation of `file` in its own folder; the failures, one line each.
 fn sweep(base: &str, file: &str, extra: &[(&str, &str)], args: &[&str], values: &[String]) -> (usize, Vec<String>) {
-    let ms = mutations(base, values);
+    sweep_keys(base, file, extra, args, values, &[])
+}
+
+/// [`sweep`], of the lines whose key is one of `only` (every numeric line when empty).
+fn sweep_keys(base: &str, file: &str, extra: &[(&str, &str)], args: &[&str], values: &[String], only: &[&str]) -> (usize, Vec<String>) {
+    let keep = |text: &str, line: usize| {
+        only.is_empty() || only.iter().any(|k| text.lines().nth(line - 1).unwrap_or("").trim_start().starts_with(&format!("{k} ")))
+    };
+    let ms: Vec<(usize, String)> = mutations(base, values).into_iter().filter(|(l, t)| keep(t, *l)).collect();
     let bad: Vec<String> = ms
         .par_iter()
         .filter_map(|(line, text)| {
@@ -108,6 +116,28 @@ fn every_configuration_number_at_every_magnitude_runs_or_is_refused_before_any_w
     );
     let (n, bad) = sweep(&base, "pipeline.toml", &[], &["run", "all"], &magnitudes(1, 2));
     assert!(n > 300, "{n} runs");
+    assert!(bad.is_empty(), "{} of {n}:\n{}", bad.len(), bad.join("\n"));
+}
+
+#[test]
+fn every_measured_road_number_at_every_magnitude_runs_or_is_refused_before_any_write() {
+    // The [road] keys of a measured road, on the fault campaign's small design.
+    let base = include_str!("data/faults.toml")
+        .replacen("road_classes = [\"good\", \"poor\"]", "road_classes = [\"very_poor\"]", 1)
+        .replacen("v60-good-r1", "v60-very_poor-r1", 1)
+        .replacen(
+        "[road]\n",
+        "[road]\nsource = \"file\"\nfile = \"p.csv\"\nwindow = \"random\"\ntrack = 1\nfit_n_lo_cycle_per_m = 0.05\nfit_n_hi_cycle_per_m = 2.0\nwelch_segment_m = 100.0\n",
+        1,
+    );
+    let csv = include_str!("../data/measured_class_d.csv");
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("pipeline.toml"), &base).unwrap();
+    std::fs::write(d.path().join("p.csv"), csv).unwrap();
+    assert_eq!(run(d.path(), &["run", "all"]).0, Some(0), "the unmutated measured-road study runs");
+    let keys = ["track", "fit_n_lo_cycle_per_m", "fit_n_hi_cycle_per_m", "welch_segment_m"];
+    let (n, bad) = sweep_keys(&base, "pipeline.toml", &[("p.csv", csv)], &["run", "all"], &magnitudes(7, 3), &keys);
+    assert!(n >= 30, "{n} runs");
     assert!(bad.is_empty(), "{} of {n}:\n{}", bad.len(), bad.join("\n"));
 }
 

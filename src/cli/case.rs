@@ -161,7 +161,7 @@ impl Checker<'_> {
     fn num(&self, t: &toml::Table, prefix: &str, k: &str, lo: f64, hi: f64, open: bool) -> Result<Option<f64>, CaseError> {
         let key = format!("{prefix}.{k}");
         let b = if open { "(" } else { "[" };
-        let allowed = format!("must be a finite number in {b}{lo}, {hi}]");
+        let allowed = format!("must be a finite number in {b}{}, {}]", crate::plan::checker::show(lo), crate::plan::checker::show(hi));
         let v = match t.get(k) {
             None => return Ok(None),
             Some(toml::Value::Float(f)) => *f,
@@ -172,7 +172,7 @@ impl Checker<'_> {
         if ok {
             Ok(Some(v))
         } else {
-            Err(self.err(&key, v.to_string(), &allowed))
+            Err(self.err(&key, crate::plan::checker::show(v), &allowed))
         }
     }
 

@@ -25,7 +25,7 @@ pub enum CrossingError {
     Modes(String),
     #[error("{0}")]
     Lanes(String),
-    #[error("the profile is too short: at {speed_kmh} km/h the front axle reaches x = {end_m:.2} m, the profile ends at {covered_m:.2} m (raise road.run_out_m)")]
+    #[error("the profile is too short: at {} km/h the front axle reaches x = {end_m:.2} m, the profile ends at {covered_m:.2} m (raise road.run_out_m)", digits::sig(*speed_kmh, 6))]
     ProfileTooShort { speed_kmh: f64, end_m: f64, covered_m: f64 },
     #[error("{0} (coupled.dt_s = {1})")]
     Coupled(coupled::run::CoupledError, f64),
