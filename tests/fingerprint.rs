@@ -13,15 +13,8 @@ fn root() -> PathBuf {
 /// The facts of this checkout, as the build script gathers them (the compiler and build
 /// settings stand for themselves here).
 fn facts() -> Facts {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = std::process::Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline", "--manifest-path"])
-        .arg(root().join("Cargo.toml"))
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     Facts {
-        metadata: serde_json::from_slice(&out.stdout).unwrap(),
+        metadata: crate::common::metadata(),
         lock: std::fs::read_to_string(root().join("Cargo.lock")).unwrap(),
         compiler: "rustc 1.95.0 (59807616e 2026-04-14)\nhost: x86_64-unknown-linux-gnu".into(),
         build: "PROFILE=release".into(),

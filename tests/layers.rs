@@ -12,14 +12,7 @@ fn root() -> PathBuf {
 /// Every workspace package and the workspace packages it depends on (normal and build), from
 /// `cargo metadata --no-deps`.
 fn workspace() -> BTreeMap<String, BTreeSet<String>> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = std::process::Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline", "--manifest-path"])
-        .arg(root().join("Cargo.toml"))
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let m: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let m = crate::common::metadata();
     let names: BTreeSet<String> = m["packages"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_string()).collect();
     m["packages"]
         .as_array()
