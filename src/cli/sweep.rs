@@ -28,6 +28,7 @@ use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::plan::compose::{at_path, compose};
 use crate::plan::Plan;
 use crate::stages::report::CLASSES;
+use crate::stages::trends::{CLEAR, TEST_LEVEL};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -145,39 +146,24 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
         format!("governing girders as the paper (of {named})"),
         (0..st.height()).filter(|&i| gov[i] && pg[i] > 0 && g[i] == pg[i]).count() as f64,
     ));
-    // Speed: Spearman's rank correlation of case mean IM with speed, per (bridge, load case,
-    // class) of the main bridges, averaged.
-    let means = get("im_means")?;
-    let (mb, ml, ms, mc, mm) =
-        (means.i64s("bridge")?, means.i64s("load_case")?, means.f64s("speed_kmh")?, means.strs("road_class")?, means.f64s("mean")?);
-    let mut series: BTreeMap<(i64, i64, String), Vec<(f64, f64)>> = BTreeMap::new();
-    for i in (0..means.height()).filter(|&i| plan.design.main_bridges.contains(&(mb[i] as u32)) && mc[i] != "smooth") {
-        series.entry((mb[i], ml[i], mc[i].clone())).or_default().push((ms[i], mm[i]));
-    }
-    let rhos: Vec<f64> = series.values().filter(|v| v.len() >= 3).map(|v| spearman(v)).collect();
-    out.push(("speed: mean rank correlation with IM".into(), if rhos.is_empty() { f64::NAN } else { rhos.iter().sum::<f64>() / rhos.len() as f64 }));
+    // The trends, as the report computes them (`stages::trends`), without the bootstrap.
+    let data = crate::stages::bootstrap::Data::new(ims)?;
+    let cases = data.observed();
+    let main = crate::stages::distribution::label(&plan.design.main_bridges);
+    let trend = crate::stages::trends::statistics(plan, &cases, &main);
+    let stat =
+        |name: &str| trend.iter().find(|(k, _)| k.statistic == name && k.road_class.is_empty() && k.speed_kmh.is_nan()).map_or(f64::NAN, |x| x.1);
+    let p = crate::stages::trends::speed_tests(plan, &cases).into_iter().find(|t| t.0.is_empty()).map_or(f64::NAN, |t| t.2);
+    out.push(("speed: max/min of the normalised case-mean curve".into(), stat("speed_ratio")));
+    out.push(("speed: permutation p of no speed effect".into(), p));
+    out.push(("span: shortest bridge over the first past 16.76 m".into(), stat("span_drop")));
+    out.push(("span: relative change past 16.76 m".into(), stat("span_change")));
+    out.push(("span: share of cells where the shortest bridge is largest".into(), stat("shortest_largest_share")));
     Ok(out)
 }
 
-/// Spearman's rank correlation of (x, y) pairs (no ties expected in x; ties in y get their
-/// order).
-fn spearman(v: &[(f64, f64)]) -> f64 {
-    let rank = |key: &dyn Fn(&(f64, f64)) -> f64| {
-        let mut idx: Vec<usize> = (0..v.len()).collect();
-        idx.sort_by(|&a, &b| key(&v[a]).total_cmp(&key(&v[b])));
-        let mut r = vec![0.0; v.len()];
-        for (k, &i) in idx.iter().enumerate() {
-            r[i] = k as f64;
-        }
-        r
-    };
-    let (rx, ry) = (rank(&|p| p.0), rank(&|p| p.1));
-    let n = v.len() as f64;
-    let d2: f64 = rx.iter().zip(&ry).map(|(a, b)| (a - b).powi(2)).sum();
-    1.0 - 6.0 * d2 / (n * (n * n - 1.0))
-}
-
-/// The paper's conclusions, each as a test on a run's metrics.
+/// The paper's conclusions, each as a test on a run's metrics (the trends with the report's
+/// thresholds, `stages::trends`, on the point estimates).
 pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
     let v = |prefix: &str| m.iter().find(|(k, _)| k.starts_with(prefix)).map_or(f64::NAN, |x| x.1);
     let classes: Vec<f64> = CLASSES.iter().rev().map(|c| v(&format!("mean IM, {c}"))).collect();
@@ -186,7 +172,13 @@ pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
         ("the proposed IM holds at 94 % or more (Table 5)", v("Table 5 confidence, min") >= 0.94),
         ("Table 6: at most 1 exceedance of 140", v("Table 6 max exceedances") <= 1.0),
         ("mean IM grows with road class", classes.windows(2).all(|w| w[1] > w[0])),
-        ("speed has no clear effect (mean rank correlation within +-0.5)", v("speed: mean rank correlation").abs() < 0.5),
+        (
+            "speed has no clear effect (no effect found at 5 % and the curve's max/min below 1.25)",
+            v("speed: permutation p") >= TEST_LEVEL && v("speed: max/min") < CLEAR,
+        ),
+        ("a large drop from the shortest span to 16.76 m (ratio above 1.25)", v("span: shortest bridge over") > CLEAR),
+        ("little change past 16.76 m (relative change within +-0.25)", v("span: relative change").abs() < CLEAR - 1.0),
+        ("the shortest bridge gives the largest IM most of the time", v("span: share of cells") > 0.5),
     ]
 }
 

@@ -1,6 +1,7 @@
 //! `repro verify`: the checks of results/verification.parquet, printed by kind: reproduction
 //! (numbers out of the simulation, with distance and bootstrap interval), formula (the paper's
-//! equations transcribed) and calibration (shown, never counted). Exit 1 only when a formula
+//! equations transcribed) and calibration (shown, never counted); the agreements split by what they
+//! rest on (`basis`). Exit 1 only when a formula
 //! check fails or a reproduction check marked `required` differs.
 
 use crate::engine::Table;
@@ -29,12 +30,19 @@ pub fn print(t: &Table) -> anyhow::Result<i32> {
         }
     }
     let (fp, ff) = (count(FORMULA, "pass"), count(FORMULA, "FAIL"));
-    let (ra, rc, rd) = (count(REPRODUCTION, "agrees"), count(REPRODUCTION, "consistent"), count(REPRODUCTION, "differs"));
+    let (ra, rc, ri, rd) =
+        (count(REPRODUCTION, "agrees"), count(REPRODUCTION, "consistent"), count(REPRODUCTION, "inconclusive"), count(REPRODUCTION, "differs"));
+    let basis = t.strs("basis")?;
+    let agree_by = |b: &str| (0..t.height()).filter(|&i| kind[i] == REPRODUCTION && verdict[i] == "agrees" && basis[i] == b).count();
     println!("formula checks: {fp} passed, {ff} failed");
     println!("calibration: {} shown (not counted)", total(CALIBRATION));
     println!(
-        "reproduction checks: {ra} of {} agree (paper inside our interval), {rc} consistent in verdict only, {rd} differ (see results/REPORT.md)",
-        total(REPRODUCTION)
+        "reproduction checks: {ra} of {} agree ({} value inside our interval, {} one-sided bound, {} same girder, {} statement of the paper), {rc} consistent in verdict only, {ri} inconclusive, {rd} differ (see results/REPORT.md)",
+        total(REPRODUCTION),
+        agree_by("value"),
+        agree_by("bound"),
+        agree_by("girder"),
+        agree_by("statement")
     );
     let required_differ = (0..t.height()).filter(|&i| kind[i] == REPRODUCTION && required[i] && verdict[i] == "differs").count();
     Ok(if ff == 0 && required_differ == 0 { 0 } else { 1 })

@@ -12,7 +12,7 @@ use crate::codes::proposed;
 use crate::engine::{Column, StageError, Table};
 use crate::plan::Plan;
 use crate::road::RoadClass;
-use crate::stats::bootstrap::{identity, intervals, resample};
+use crate::stats::bootstrap::{identity, interval, intervals, resample, share_below};
 use crate::stats::{fit, Family};
 
 /// The random stream of the resamples (named after the report stage, which runs them).
@@ -22,7 +22,9 @@ const STREAM: &str = "report";
 #[derive(Debug, Clone, PartialEq)]
 pub struct Key {
     /// `chi2`, `chi2_group`, `confidence`, `exceedances`, `case_mean`, `class_mean`,
-    /// `largest_case_mean`, `cov_fraction`.
+    /// `largest_case_mean`, `cov_fraction`, and the trends' (`stages::trends`): `speed_curve`,
+    /// `speed_ratio`, `span_drop`, `span_change`, `roughness_min_ratio`,
+    /// `shortest_largest_share`.
     pub statistic: &'static str,
     pub bridges: String,
     /// 0: both load cases.
@@ -35,17 +37,20 @@ pub struct Key {
     pub distribution: String,
 }
 
+/// A case: (bridge, load case, speed, class, its rows).
+pub type Case = (u32, u8, f64, String, Vec<usize>);
+
 /// The impact factors, grouped into cases (bridge, load case, speed, class) in the order of
 /// the table; each case lists its rows (the replicates).
 pub struct Data {
     im: Vec<f64>,
-    cases: Vec<(u32, u8, f64, String, Vec<usize>)>,
+    cases: Vec<Case>,
 }
 
 impl Data {
     pub fn new(t: &Table) -> Result<Data, StageError> {
         let (b, l, s, c, im) = (t.i64s("bridge")?, t.i64s("load_case")?, t.f64s("speed_kmh")?, t.strs("road_class")?, t.f64s("im")?);
-        let mut cases: Vec<(u32, u8, f64, String, Vec<usize>)> = Vec::new();
+        let mut cases: Vec<Case> = Vec::new();
         for i in 0..t.height() {
             let k = (b[i] as u32, l[i] as u8, s[i], c[i].clone());
             match cases.iter_mut().rev().find(|x| (x.0, x.1, x.2.to_bits(), &x.3) == (k.0, k.1, k.2.to_bits(), &k.3)) {
@@ -59,23 +64,32 @@ impl Data {
     fn rows(&self) -> Vec<Vec<usize>> {
         self.cases.iter().map(|c| c.4.clone()).collect()
     }
+
+    /// The cases with the values of the sample `idx` (rows, case by case as `stats::bootstrap`
+    /// draws them).
+    pub fn values(&self, idx: &[usize]) -> Vec<(&Case, Vec<f64>)> {
+        let mut at = 0;
+        self.cases
+            .iter()
+            .map(|c| {
+                let v = idx[at..at + c.4.len()].iter().map(|&i| self.im[i]).collect();
+                at += c.4.len();
+                (c, v)
+            })
+            .collect()
+    }
+
+    /// The cases with their own values.
+    pub fn observed(&self) -> Vec<(&Case, Vec<f64>)> {
+        self.values(&identity(&self.rows()))
+    }
 }
 
 /// Every statistic on the sample `idx` (rows of `data`, case by case as `stats::bootstrap`
 /// draws them).
 pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
     let st = &plan.statistics;
-    // The resampled values of each case.
-    let mut at = 0;
-    let cases: Vec<(&(u32, u8, f64, String, Vec<usize>), Vec<f64>)> = data
-        .cases
-        .iter()
-        .map(|c| {
-            let v = idx[at..at + c.4.len()].iter().map(|&i| data.im[i]).collect();
-            at += c.4.len();
-            (c, v)
-        })
-        .collect();
+    let cases = data.values(idx);
     let sample = |ids: &[u32], lc: u8, class: &str| -> Vec<f64> {
         cases.iter().filter(|(c, _)| ids.contains(&c.0) && c.1 == lc && c.3 == class).flat_map(|(_, v)| v.iter().copied()).collect()
     };
@@ -155,7 +169,16 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
         })
         .count();
     out.push((key("cov_fraction", &main_label, 0, f64::NAN, "", ""), below as f64 / main_cases.len().max(1) as f64));
+    out.extend(super::trends::statistics(plan, &cases, &main_label));
     out
+}
+
+/// A biased bootstrap's numbers (`Bootstrapped::biased`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bias {
+    pub share_below: f64,
+    /// The plain percentile interval.
+    pub percentile: (f64, f64),
 }
 
 /// Every statistic with its estimate (the identity sample) and its bootstrap interval.
@@ -164,6 +187,10 @@ pub struct Bootstrapped {
     pub estimate: Vec<f64>,
     pub lo: Vec<f64>,
     pub hi: Vec<f64>,
+    /// The share of the resamples below the estimate (ties count half).
+    pub share_below: Vec<f64>,
+    /// The plain percentile interval (no bias correction), for the biased ones' comparison.
+    pub percentile: Vec<(f64, f64)>,
     pub resamples: usize,
     pub level: f64,
 }
@@ -182,28 +209,82 @@ impl Bootstrapped {
             .collect();
         let (keys, estimate): (Vec<Key>, Vec<f64>) = base.into_iter().unzip();
         let iv = intervals(&draws, &estimate, plan.statistics.bootstrap_level);
-        Bootstrapped {
+        let column = |j: usize| draws.iter().map(|d| d[j]).collect::<Vec<_>>();
+        let share_below = (0..estimate.len()).map(|j| share_below(&column(j), estimate[j])).collect();
+        let percentile = (0..estimate.len()).map(|j| interval(&column(j), plan.statistics.bootstrap_level)).collect();
+        let mut b = Bootstrapped {
             keys,
             estimate,
             lo: iv.iter().map(|i| i.0).collect(),
             hi: iv.iter().map(|i| i.1).collect(),
+            share_below,
+            percentile,
             resamples: n,
             level: plan.statistics.bootstrap_level,
+        };
+        // A biased bootstrap's bias-corrected interval ends at the estimate; the percentile
+        // interval lies on the resamples' side of it. Neither alone is the interval, so a biased
+        // statistic's interval is their hull: a verdict on it holds under both readings.
+        for i in 0..b.keys.len() {
+            if b.biased(i) {
+                b.lo[i] = b.lo[i].min(b.percentile[i].0);
+                b.hi[i] = b.hi[i].max(b.percentile[i].1);
+            }
         }
+        b
+    }
+
+    /// Whether statistic `i`'s bootstrap is biased: its estimate lies outside the central
+    /// percentile interval of its own resamples (fewer than (1 - level)/2 of them on one side),
+    /// so the bias-corrected interval ends at the estimate instead of holding it inside.
+    pub fn biased(&self, i: usize) -> bool {
+        let a = (1.0 - self.level) / 2.0;
+        let s = self.share_below[i];
+        !s.is_nan() && (s < a || s > 1.0 - a)
+    }
+
+    /// For a biased statistic (`biased`), its share of resamples below the estimate and its
+    /// plain percentile interval; None when unbiased or unknown.
+    pub fn biased_at(&self, statistic: &str, bridges: &str, load_case: i64, road_class: &str, distribution: &str) -> Option<Bias> {
+        self.position(statistic, bridges, load_case, road_class, distribution)
+            .filter(|&i| self.biased(i))
+            .map(|i| Bias { share_below: self.share_below[i], percentile: self.percentile[i] })
+    }
+
+    /// The median share of the resamples below the estimate over the statistics named, with
+    /// how many there are (NaN shares left out).
+    pub fn median_share_below(&self, statistics: &[&str], distribution: Option<&str>) -> (f64, usize) {
+        let mut v: Vec<f64> = (0..self.keys.len())
+            .filter(|&i| statistics.contains(&self.keys[i].statistic) && distribution.is_none_or(|d| self.keys[i].distribution == d))
+            .map(|i| self.share_below[i])
+            .filter(|s| !s.is_nan())
+            .collect();
+        v.sort_by(f64::total_cmp);
+        (crate::stats::bootstrap::quantile(&v, 0.5), v.len())
+    }
+
+    fn position(&self, statistic: &str, bridges: &str, load_case: i64, road_class: &str, distribution: &str) -> Option<usize> {
+        self.keys.iter().position(|k| {
+            k.statistic == statistic
+                && k.bridges == bridges
+                && k.load_case == load_case
+                && k.road_class == road_class
+                && k.distribution == distribution
+                && k.speed_kmh.is_nan()
+        })
+    }
+
+    /// The entry of a statistic at one speed (`speed_curve`).
+    pub fn get_at_speed(&self, statistic: &str, bridges: &str, speed_kmh: f64, road_class: &str) -> Option<(f64, f64, f64)> {
+        self.keys
+            .iter()
+            .position(|k| k.statistic == statistic && k.bridges == bridges && k.speed_kmh == speed_kmh && k.road_class == road_class)
+            .map(|i| (self.estimate[i], self.lo[i], self.hi[i]))
     }
 
     /// The entry of a statistic.
     pub fn get(&self, statistic: &str, bridges: &str, load_case: i64, road_class: &str, distribution: &str) -> Option<(f64, f64, f64)> {
-        self.keys
-            .iter()
-            .position(|k| {
-                k.statistic == statistic
-                    && k.bridges == bridges
-                    && k.load_case == load_case
-                    && k.road_class == road_class
-                    && k.distribution == distribution
-            })
-            .map(|i| (self.estimate[i], self.lo[i], self.hi[i]))
+        self.position(statistic, bridges, load_case, road_class, distribution).map(|i| (self.estimate[i], self.lo[i], self.hi[i]))
     }
 
     pub fn table(&self) -> Table {
@@ -218,6 +299,10 @@ impl Bootstrapped {
             .with("estimate", Column::F64(self.estimate.clone()))
             .with("lo", Column::F64(self.lo.clone()))
             .with("hi", Column::F64(self.hi.clone()))
+            .with("share_below", Column::F64(self.share_below.clone()))
+            .with("lo_percentile", Column::F64(self.percentile.iter().map(|p| p.0).collect()))
+            .with("hi_percentile", Column::F64(self.percentile.iter().map(|p| p.1).collect()))
+            .with("biased", Column::Bool((0..k.len()).map(|i| self.biased(i)).collect()))
             .with("level", Column::F64(vec![self.level; k.len()]))
             .with("resamples", Column::I64(vec![self.resamples as i64; k.len()]))
     }

@@ -19,6 +19,7 @@ pub mod figures;
 pub mod impact;
 pub mod paper;
 pub mod report;
+pub mod trends;
 
 use crate::engine::{wire, Pipeline};
 use crate::plan::{Bridge, Plan};

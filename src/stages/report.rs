@@ -17,9 +17,10 @@
 
 use std::fmt::Write;
 
-use super::bootstrap::{Bootstrapped, Data};
+use super::bootstrap::{Bias, Bootstrapped, Data};
 use super::distribution::{groups, label};
 use super::paper::published;
+use super::trends::on_region;
 use crate::codes::proposed;
 use crate::engine::{Column, Ctx, Output, Publish, Stage, StageError, Table};
 use crate::plan::Plan;
@@ -48,34 +49,53 @@ pub struct Check {
     pub unit: &'static str,
     /// The rule of the verdict.
     pub rule: String,
-    /// `pass`/`FAIL` (formula), `shown` (calibration), `agrees`/`consistent`/`differs`.
+    /// `pass`/`FAIL` (formula), `shown` (calibration), `agrees`/`consistent`/`inconclusive`/
+    /// `differs` (reproduction).
     pub verdict: &'static str,
+    /// What a reproduction verdict rests on: `value` (the paper's value inside our interval),
+    /// `verdict` (the same pass/fail), `bound` (a bound the paper states), `girder` (the same
+    /// girder), `statement` (a statement of the paper read as a region, `stages::trends`),
+    /// `test` (a permutation test); "" for formula and calibration checks.
+    pub basis: &'static str,
     pub required: bool,
+    /// Set when the bootstrap behind the interval is biased (`Bootstrapped::biased`): the
+    /// interval ends at the estimate.
+    pub biased: Option<Bias>,
 }
 
-/// A reproduction check's verdict on a value: the paper's value inside our interval, or only
-/// the same pass/fail.
-fn on_value(paper: f64, lo: f64, hi: f64, same_verdict: bool) -> &'static str {
-    if lo <= paper && paper <= hi {
-        "agrees"
-    } else if same_verdict {
-        "consistent"
+/// An interval wider than this multiple of its value cannot place the paper's value: such a
+/// check can only be consistent in verdict, never agree in value.
+pub const WIDE: f64 = 2.0;
+
+/// A reproduction check's verdict on a value with a pass/fail threshold (`pass`), and its
+/// basis: inconclusive when our interval spans the threshold (both outcomes are in it);
+/// agrees (basis `value`) when the paper's value is inside our interval, the verdicts agree and
+/// the interval is no wider than `WIDE` times our value; consistent (basis `verdict`) when only
+/// the verdicts agree; differs otherwise.
+fn on_value(paper: f64, ours: f64, lo: f64, hi: f64, pass: impl Fn(f64) -> bool) -> (&'static str, &'static str) {
+    on_verdicts(paper, pass(paper), ours, lo, hi, pass)
+}
+
+/// `on_value` where the paper's own verdict (`paper_passes`) comes from its own threshold.
+fn on_verdicts(paper: f64, paper_passes: bool, ours: f64, lo: f64, hi: f64, pass: impl Fn(f64) -> bool) -> (&'static str, &'static str) {
+    let same = paper_passes == pass(ours);
+    if lo.is_nan() || hi.is_nan() || pass(lo) != pass(hi) {
+        ("inconclusive", "verdict")
+    } else if lo <= paper && paper <= hi && same && hi - lo <= WIDE * ours.abs() {
+        ("agrees", "value")
+    } else if same {
+        ("consistent", "verdict")
     } else {
-        "differs"
+        ("differs", "verdict")
     }
 }
 
 /// A reproduction check's verdict on a bound the paper states (ours above or below it): the
-/// whole interval on the stated side, or only our estimate.
-fn on_bound(above: bool, bound: f64, ours: f64, lo: f64, hi: f64) -> &'static str {
-    let side = |v: f64| if above { v > bound } else { v < bound };
-    if side(lo) && side(hi) {
-        "agrees"
-    } else if side(ours) {
-        "consistent"
-    } else {
-        "differs"
-    }
+/// whole interval on the stated side agrees, wholly on the other side differs, across the bound
+/// is inconclusive.
+fn on_bound(above: bool, bound: f64, lo: f64, hi: f64) -> (&'static str, &'static str) {
+    let v = if above { on_region(lo, hi, bound, f64::INFINITY) } else { on_region(lo, hi, f64::NEG_INFINITY, bound) };
+    (v, "bound")
 }
 
 /// The road classes in the column order of the paper's Tables 3-5 (very poor first).
@@ -106,6 +126,7 @@ pub fn checks(
     exc: &Table,
     fits: &Table,
     boot: &Bootstrapped,
+    speed_tests: &[(String, f64, f64)],
 ) -> Result<Vec<Check>, StageError> {
     let p = published();
     let mut out = Vec::new();
@@ -118,10 +139,11 @@ pub fn checks(
                    (lo, hi): (f64, f64),
                    (distance, unit): (f64, &'static str),
                    rule: String,
-                   verdict: &'static str| {
-        out.push(Check { name, source: source.into(), kind, paper, ours, lo, hi, distance, unit, rule, verdict, required: false })
+                   (verdict, basis): (&'static str, &'static str),
+                   biased: Option<Bias>| {
+        out.push(Check { name, source: source.into(), kind, paper, ours, lo, hi, distance, unit, rule, verdict, basis, required: false, biased })
     };
-    let formula = |ok: bool| if ok { "pass" } else { "FAIL" };
+    let formula = |ok: bool| (if ok { "pass" } else { "FAIL" }, "");
     // Formula: Eq. (11) reproduces Table 5's proposed values.
     for (group, span, key) in [("1", 9.14, "proposed_1"), ("2-5", 16.76, "proposed_2_5")] {
         for c in CLASSES {
@@ -138,6 +160,7 @@ pub fn checks(
                 (ours - paper, "difference"),
                 "equal to 2 decimals".into(),
                 formula(((ours * 100.0).round() / 100.0 - paper).abs() < 1e-9),
+                None,
             );
         }
     }
@@ -153,6 +176,7 @@ pub fn checks(
         (thr - p.threshold.chi2, "difference"),
         "equal to 2 decimals".into(),
         formula(((thr * 100.0).round() / 100.0 - p.threshold.chi2).abs() < 1e-9),
+        None,
     );
     // Calibration: shown, never counted.
     let (fb, fcal, fmod) = (f1.i64s("bridge")?, f1.f64s("f1_calibrated_hz")?, f1.f64s("f1_model_hz")?);
@@ -167,7 +191,8 @@ pub fn checks(
                 point(fcal[i]),
                 (fcal[i] / paper, "ratio"),
                 "equal by construction (the calibration's target)".into(),
-                "shown",
+                ("shown", ""),
+                None,
             );
             add(
                 format!("f1 of bridge {b}, uncalibrated model"),
@@ -178,7 +203,8 @@ pub fn checks(
                 point(fmod[i]),
                 (fmod[i] / paper, "ratio"),
                 "the gap the calibration closes".into(),
-                "shown",
+                ("shown", ""),
+                None,
             );
         }
     }
@@ -197,7 +223,8 @@ pub fn checks(
                 point(g),
                 (g - sp[i] as f64, "girders"),
                 "the same girder (static: no interval)".into(),
-                on_value(sp[i] as f64, g, g, false),
+                (if g == sp[i] as f64 { "agrees" } else { "differs" }, "girder"),
+                None,
             );
         }
     }
@@ -214,7 +241,10 @@ pub fn checks(
                     let name = format!("chi-square, {dist}, load case {lc}, {c}");
                     let (est, lo, hi) = boot.get("chi2", &main, lc, c, dist).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
                     same(&name, ours, est)?;
-                    let verdict = on_value(paper, lo, hi, (paper < p.threshold.chi2) == (ours < own));
+                    // Ours passes against our own threshold (merging intervals lowers it), the
+                    // paper's against its 18.48.
+                    let verdict = on_verdicts(paper, paper < p.threshold.chi2, ours, lo, hi, |v| v < own);
+                    let biased = boot.biased_at("chi2", &main, lc, c, dist);
                     add(
                         name,
                         src,
@@ -223,8 +253,9 @@ pub fn checks(
                         ours,
                         (lo, hi),
                         (ours / paper, "ratio"),
-                        format!("paper inside our interval; else the same pass/fail (ours against {own:.2})"),
+                        format!("paper inside our interval and the same pass/fail (ours against {own:.2}); interval across {own:.2}: inconclusive"),
                         verdict,
+                        biased,
                     );
                 }
             }
@@ -247,8 +278,9 @@ pub fn checks(
                     ours,
                     (lo, hi),
                     pp(ours, paper),
-                    "paper inside our interval; else both at least 94 %".into(),
-                    on_value(paper, lo, hi, (paper >= 0.94) == (ours >= 0.94)),
+                    "paper inside our interval and both at least 94 % or both below; interval across 94 %: inconclusive".into(),
+                    on_value(paper, ours, lo, hi, |v| v >= 0.94),
+                    boot.biased_at("confidence", group, 0, c, "extreme-i"),
                 );
             }
         }
@@ -271,8 +303,9 @@ pub fn checks(
                     ours,
                     (lo, hi),
                     (ours - paper, "count"),
-                    "paper inside our interval; else both at most 1".into(),
-                    on_value(paper, lo, hi, (paper <= 1.0) == (ours <= 1.0)),
+                    "paper inside our interval and both at most 1 or both above; interval across 1: inconclusive".into(),
+                    on_value(paper, ours, lo, hi, |v| v <= 1.0),
+                    boot.biased_at("exceedances", &b.to_string(), 1, c, ""),
                 );
             }
         }
@@ -293,8 +326,9 @@ pub fn checks(
                 gchi[i],
                 (lo, hi),
                 (gchi[i] / gthr[i], "ratio to the threshold"),
-                format!("the paper: passes; ours below {:.2} (whole interval: agrees)", gthr[i]),
-                on_bound(false, gthr[i], gchi[i], lo, hi),
+                format!("the paper: passes; our whole interval below {:.2}: agrees, wholly above: differs, across: inconclusive", gthr[i]),
+                on_bound(false, gthr[i], lo, hi),
+                boot.biased_at("chi2_group", &gb[i], gl[i], &gc[i], "extreme-i"),
             );
         }
     }
@@ -314,8 +348,9 @@ pub fn checks(
                 ours,
                 (lo, hi),
                 ratio(ours, bound),
-                format!("ours {side} the paper's bound"),
-                on_bound(above, bound, ours, lo, hi),
+                format!("our interval {side} the paper's bound"),
+                on_bound(above, bound, lo, hi),
+                boot.biased_at("largest_case_mean", &main, 1, class, ""),
             );
         }
     }
@@ -329,8 +364,9 @@ pub fn checks(
             frac,
             (lo, hi),
             pp(frac, 1.0),
-            "the paper: every case (1.0) inside our interval; else at least 0.9".into(),
-            on_value(1.0, lo, hi, frac >= 0.9),
+            "the paper: every case (1.0) inside our interval and at least 0.9; interval across 0.9: inconclusive".into(),
+            on_value(1.0, frac, lo, hi, |v| v >= 0.9),
+            boot.biased_at("cov_fraction", &main, 0, "", ""),
         );
     }
     for (list, above) in [(&s.below_aashto, false), (&s.above_aashto, true)] {
@@ -345,12 +381,15 @@ pub fn checks(
                     m,
                     (lo, hi),
                     ratio(m, 0.33),
-                    format!("ours {side} 0.33"),
-                    on_bound(above, 0.33, m, lo, hi),
+                    format!("our interval {side} 0.33"),
+                    on_bound(above, 0.33, lo, hi),
+                    boot.biased_at("class_mean", &main, 0, c, ""),
                 );
             }
         }
     }
+    // Reproduction: the trends of Sections 5.1 and 6 (speed, span, roughness).
+    out.extend(super::trends::checks(plan, boot, speed_tests));
     Ok(out)
 }
 
@@ -374,8 +413,10 @@ impl Stage for Report {
         let fits = ctx.table("distribution", "gumbel_fits")?;
         let conf = ctx.table("confidence", "confidence")?;
         let exc = ctx.table("confidence", "exceedance")?;
-        let boot = Bootstrapped::run(plan, &Data::new(&ims)?);
-        let cs = checks(plan, &f1, &stat, &chi, &conf, &exc, &fits, &boot)?;
+        let data = Data::new(&ims)?;
+        let boot = Bootstrapped::run(plan, &data);
+        let speed_tests = super::trends::speed_tests(plan, &data.observed());
+        let cs = checks(plan, &f1, &stat, &chi, &conf, &exc, &fits, &boot, &speed_tests)?;
         let t = Table::new()
             .with("check", Column::Str(cs.iter().map(|c| c.name.clone()).collect()))
             .with("source", Column::Str(cs.iter().map(|c| c.source.clone()).collect()))
@@ -388,6 +429,8 @@ impl Stage for Report {
             .with("unit", Column::Str(cs.iter().map(|c| c.unit.to_string()).collect()))
             .with("rule", Column::Str(cs.iter().map(|c| c.rule.clone()).collect()))
             .with("verdict", Column::Str(cs.iter().map(|c| c.verdict.to_string()).collect()))
+            .with("basis", Column::Str(cs.iter().map(|c| c.basis.to_string()).collect()))
+            .with("interval_biased", Column::Bool(cs.iter().map(|c| c.biased.is_some()).collect()))
             .with("required", Column::Bool(cs.iter().map(|c| c.required).collect()));
         let md = markdown(plan, &cs, &f1, &conf, &chi, &boot);
         Ok(vec![
@@ -443,10 +486,17 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
     let w = &mut s;
     let f = tally(cs, FORMULA, &["pass", "FAIL"]);
     let cal = tally(cs, CALIBRATION, &["shown"]);
-    let r = tally(cs, REPRODUCTION, &["agrees", "consistent", "differs"]);
+    let r = tally(cs, REPRODUCTION, &["agrees", "consistent", "inconclusive", "differs"]);
+    let by = |b: &str| cs.iter().filter(|c| c.kind == REPRODUCTION && c.verdict == "agrees" && c.basis == b).count();
     let level = plan.statistics.bootstrap_level * 100.0;
     let _ = writeln!(w, "# Deng & Cai (2010), regenerated\n\nWritten by `repro run all` (stage `report`) from this run's results; every number of the paper that is compared here is in `data/paper.toml`, with its table and page.\n");
-    let _ = writeln!(w, "**Reproduction checks (numbers that come out of the simulation): {} of {} agree** (the paper's value inside our {level:.0} % bootstrap interval), {} are consistent in verdict only, {} differ. Formula checks (the paper's equations transcribed): {} pass, {} fail. Calibration: {} values shown, never counted as agreement.\n", r[0], r.iter().sum::<usize>(), r[1], r[2], f[0], f[1], cal[0]);
+    let _ = writeln!(w, "**Reproduction checks (numbers that come out of the simulation): {} of {} agree**, {} are consistent in verdict only, {} are inconclusive (our {level:.0} % bootstrap interval holds both outcomes), {} differ. Formula checks (the paper's equations transcribed): {} pass, {} fail. Calibration: {} values shown, never counted as agreement.\n", r[0], r.iter().sum::<usize>(), r[1], r[2], r[3], f[0], f[1], cal[0]);
+    let _ = writeln!(w, "The {} agreements by what they rest on: {} the paper's value inside our interval (with the same pass/fail, and the interval no wider than {WIDE} times our value), {} a bound the paper states with our whole interval on its side, {} the same governing girder (static, no interval), {} a statement of the paper about a trend, read as a region of its statistic with our whole interval inside (`src/stages/trends.rs`, thresholds in docs/PARAMETERS.md).\n", r[0], by("value"), by("bound"), by("girder"), by("statement"));
+    let biased: Vec<(&Check, Bias)> = cs.iter().filter_map(|c| c.biased.map(|b| (c, b))).collect();
+    let _ = writeln!(w, "**Biased bootstrap intervals: {} of the reproduction checks' intervals** come from a bootstrap whose resamples lie (nearly) all on one side of the estimate: the estimate is outside the central {level:.0} % of its own resamples, so the bias-corrected interval would end at the estimate, and the plain percentile interval does not hold it. Such an interval is the hull of the two, so that a verdict on it holds under both readings (column `interval_biased` of `verification.parquet`; `share_below`, `lo_percentile`, `hi_percentile` and `biased` of `bootstrap.parquet`).{}\n", biased.len(), if biased.is_empty() { String::new() } else { format!(" They are: {}.", biased.iter().map(|(c, b)| format!("{}: {}, {:.1} % of the resamples below it, plain percentile interval [{}, {}]", c.name, with_interval(c.ours, c.lo, c.hi), b.share_below * 100.0, readable(b.percentile.0), readable(b.percentile.1))).collect::<Vec<_>>().join("; ")) });
+    let (chi_share, chi_n) = boot.median_share_below(&["chi2", "chi2_group"], None);
+    let (ext_share, _) = boot.median_share_below(&["chi2", "chi2_group"], Some("extreme-i"));
+    let _ = writeln!(w, "Why: a resample draws each case's replicates with replacement, so it has ties, and ties pile values into the same histogram intervals: a goodness-of-fit statistic grows with them. Over the {chi_n} chi-square statistics the median share of resamples below the estimate is {chi_share:.2} ({ext_share:.2} for Extreme-I), where an unbiased bootstrap gives 0.5; the bias correction moves each chi-square interval down accordingly, and where fewer than {:.0} % of the resamples are below the estimate it would end the interval there. A share of resampled cases whose mean has a COV below 10 % is biased the same way (a resample's variance has expectation (n - 1)/n of the sample's, so its COVs are smaller).\n", (1.0 - plan.statistics.bootstrap_level) * 50.0);
     let _ = writeln!(w, "Intervals: bootstrap over the replicates ({} resamples; within every case (bridge, load case, speed, class) its {} replicates are drawn with replacement, seeded from the master seed), central {level:.0} %: `results/bootstrap.parquet` holds every chi-square statistic, confidence level, exceedance count and case mean with its interval. No reproduction check is `required` (`repro verify` fails only on a formula check): each depends on choices the paper leaves open, the road-class reading first (see *What was fitted*).\n", boot.resamples, plan.design.replicates);
     let _ = writeln!(w, "## Table 1: fundamental frequencies\n\n| bridge | paper (Hz) | model, uncalibrated (Hz) | stiffness scale | calibrated (Hz) |\n|---|---|---|---|---|");
     if let (Ok(b), Ok(m), Ok(k), Ok(c)) = (f1.i64s("bridge"), f1.f64s("f1_model_hz"), f1.f64s("stiffness_scale"), f1.f64s("f1_calibrated_hz")) {
@@ -512,6 +562,23 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
             })
             .collect();
         let _ = writeln!(w, "| {group} | {} |", cells.join(" | "));
+    }
+    let _ = writeln!(w, "\n## Trends: the normalised case-mean curve against speed [{level:.0} % interval]\n\nEach case mean (20 replicates) over its (bridge, load case, class) mean over the speeds, averaged over the main bridges and load cases; 1 everywhere if speed had no effect. The paper: \"jump up and down\", no clear trend (p. 27). The trend checks below read each statement of the paper as a region of its statistic (`src/stages/trends.rs`).\n");
+    let mut speeds = plan.design.speeds_kmh.clone();
+    speeds.sort_by(f64::total_cmp);
+    let trend_classes: Vec<&str> = std::iter::once("").chain(CLASSES.iter().rev().copied()).collect();
+    let _ = writeln!(
+        w,
+        "| speed (km/h) | {} |\n|---|{}",
+        trend_classes.iter().map(|c| if c.is_empty() { "every class".to_string() } else { c.replace('_', " ") }).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(trend_classes.len())
+    );
+    for sp in &speeds {
+        let cells: Vec<String> = trend_classes
+            .iter()
+            .map(|c| boot.get_at_speed("speed_curve", &main, *sp, c).map_or("-".into(), |(v, lo, hi)| with_interval(v, lo, hi)))
+            .collect();
+        let _ = writeln!(w, "| {sp} | {} |", cells.join(" | "));
     }
     for (kind, title, what) in [
         (
@@ -585,3 +652,30 @@ pub const FIGURES: [(&str, &str); 10] = [
     ("profiles_sample.png", "a sample road profile per class"),
     ("crossing_sample.png", "one crossing's mid-span deflection, dynamic and static"),
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_value_verdict_is_inconclusive_across_the_threshold_and_never_agrees_in_a_wide_interval() {
+        let pass = |v: f64| v < 18.48;
+        // The paper's value inside a narrow interval on one side: agrees.
+        assert_eq!(on_value(9.0, 9.3, 3.1, 11.5, pass), ("agrees", "value"));
+        // Our interval spans the threshold: inconclusive, wherever the paper's value is.
+        assert_eq!(on_value(16.44, 40.3, 6.25, 289.0, pass).0, "inconclusive");
+        // Inside, on one side, but wider than twice our value: only the verdict counts.
+        assert_eq!(on_value(40.0, 20.5, 19.0, 80.0, pass), ("consistent", "verdict"));
+        // Outside, other verdict: differs.
+        assert_eq!(on_value(23.39, 3.13, 1.16, 3.13, pass), ("differs", "verdict"));
+        // The paper's own verdict decides where its threshold is not ours (merged intervals).
+        assert_eq!(on_verdicts(17.0, true, 17.0, 16.5, 17.5, |v| v < 16.0).0, "differs");
+    }
+
+    #[test]
+    fn a_bound_verdict_needs_the_whole_interval_on_its_side() {
+        assert_eq!(on_bound(true, 1.0, 1.1, 1.4), ("agrees", "bound"));
+        assert_eq!(on_bound(true, 1.0, 0.9, 1.4), ("inconclusive", "bound"));
+        assert_eq!(on_bound(false, 0.33, 0.4, 0.5), ("differs", "bound"));
+    }
+}

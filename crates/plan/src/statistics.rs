@@ -21,6 +21,13 @@ pub struct RawStatistics {
     /// Central probability of the bootstrap intervals.
     #[serde(default = "default_bootstrap_level")]
     pub bootstrap_level: f64,
+    /// Permutations of the test of "no speed effect" (the report's trend checks).
+    #[serde(default = "default_permutations")]
+    pub permutations: u32,
+}
+
+fn default_permutations() -> u32 {
+    999
 }
 
 fn default_bootstrap_resamples() -> u32 {
@@ -40,6 +47,7 @@ pub struct StatisticsPlan {
     pub min_expected: f64,
     pub bootstrap_resamples: usize,
     pub bootstrap_level: f64,
+    pub permutations: usize,
 }
 
 impl TryFrom<RawStatistics> for StatisticsPlan {
@@ -61,6 +69,13 @@ impl TryFrom<RawStatistics> for StatisticsPlan {
         if !(bootstrap_level.is_finite() && bootstrap_level > 0.0 && bootstrap_level < 1.0) {
             return Err(invalid("statistics.bootstrap_level", bootstrap_level, "must be a finite number in (0, 1)"));
         }
+        if !(19..=100_000).contains(&s.permutations) {
+            return Err(invalid(
+                "statistics.permutations",
+                s.permutations,
+                "must be an integer in [19, 100000] (19 is the fewest that can reach p = 0.05)",
+            ));
+        }
         Ok(StatisticsPlan {
             intervals: s.intervals as usize,
             level,
@@ -69,6 +84,7 @@ impl TryFrom<RawStatistics> for StatisticsPlan {
             min_expected,
             bootstrap_resamples: s.bootstrap_resamples as usize,
             bootstrap_level,
+            permutations: s.permutations as usize,
         })
     }
 }
@@ -102,6 +118,7 @@ mod tests {
             ("level = 0.99", "level = nan", "`statistics.level` = NaN"),
             ("\"equal-width\"\n", "\"equal-width\"\nmin_expected = -1.0\n", "`statistics.min_expected` = -1"),
             ("\"moments\"", "\"median\"", "unknown variant `median`"),
+            ("\"equal-width\"\n", "\"equal-width\"\npermutations = 18\n", "`statistics.permutations` = 18: must be an integer in [19, 100000]"),
             ("\"equal-width\"", "\"equal\"", "unknown variant `equal`"),
         ] {
             assert!(OK.contains(from), "{from}");

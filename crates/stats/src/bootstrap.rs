@@ -78,13 +78,24 @@ pub fn interval_bc(values: &[f64], estimate: f64, level: f64) -> (f64, f64) {
     }
     v.sort_by(f64::total_cmp);
     let b = v.len() as f64;
-    let below = v.iter().filter(|x| **x < estimate).count() as f64 + 0.5 * v.iter().filter(|x| **x == estimate).count() as f64;
-    let z0 = phi_inv((below / b).clamp(0.5 / b, 1.0 - 0.5 / b));
+    let z0 = phi_inv(share_below(&v, estimate).clamp(0.5 / b, 1.0 - 0.5 / b));
     let z = phi_inv((1.0 + level) / 2.0);
     let (lo, hi) = (quantile(&v, phi(2.0 * z0 - z)), quantile(&v, phi(2.0 * z0 + z)));
     // When (nearly) every resample lies on one side of the estimate, the correction puts both
     // ends at that side's extreme: the estimate, the one realisation we have, stays inside.
     (lo.min(estimate), hi.max(estimate))
+}
+
+/// The share of the values below `estimate`, ties counting half, NaNs left out (NaN when none
+/// is left). Near 0.5 for an unbiased bootstrap; near 0 or 1 when (nearly) every resample lies
+/// on one side of the estimate.
+pub fn share_below(values: &[f64], estimate: f64) -> f64 {
+    let v: Vec<f64> = values.iter().copied().filter(|x| !x.is_nan()).collect();
+    if v.is_empty() || estimate.is_nan() {
+        return f64::NAN;
+    }
+    let below = v.iter().filter(|x| **x < estimate).count() as f64 + 0.5 * v.iter().filter(|x| **x == estimate).count() as f64;
+    below / v.len() as f64
 }
 
 /// Bias-corrected intervals of each of a vector of statistics: `draws[k][j]` is statistic j on
@@ -113,6 +124,13 @@ mod tests {
             })
             .collect();
         assert_eq!(intervals(&draws, &[0.25], 0.9), vec![(0.25, 0.25)]);
+    }
+
+    #[test]
+    fn the_share_below_counts_ties_half_and_skips_nan() {
+        assert_eq!(share_below(&[1.0, 2.0, 3.0, f64::NAN], 2.0), 0.5);
+        assert_eq!(share_below(&[1.0, 1.0, 1.0, 5.0], 4.0), 0.75);
+        assert!(share_below(&[f64::NAN], 1.0).is_nan());
     }
 
     #[test]

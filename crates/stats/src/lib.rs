@@ -5,6 +5,7 @@ pub mod bootstrap;
 pub mod chisq;
 pub mod dist;
 pub mod method;
+pub mod trend;
 
 pub use chisq::{chi_square, ChiSquare, ChiSquareError};
 pub use dist::{fit, Dist, Family, FitError};
