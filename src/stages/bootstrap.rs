@@ -115,24 +115,31 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
         }
     }
     let span = |id: u32| plan.bridge(id).map_or(0.0, |b| b.span_m);
+    // The Extreme-I fits of Table 5, per group (its shortest span) and class, for the refit.
+    let mut table5: Vec<super::refit::GroupFits> = Vec::new();
     for (name, ids) in groups(&plan.design, &crate::stages::spans(plan)) {
         let l = ids.iter().map(|&b| span(b)).fold(f64::INFINITY, f64::min);
+        let mut by_class = Vec::new();
         for &class in &classes {
             let im = proposed(l, plan.confidence.rsi[&class]);
-            let mut levels = Vec::new();
+            let mut dists = Vec::new();
             for &lc in &plan.design.load_cases {
                 let x = sample(&ids, lc, class.name());
                 out.push((key("chi2_group", &name, lc as i64, f64::NAN, class.name(), Family::ExtremeI.name()), chi2(&x, Family::ExtremeI)));
                 if lc == 1 || lc == 2 {
-                    levels.push(fit(Family::ExtremeI, st.fit, &x).map_or(f64::NAN, |d| d.cdf(im)));
+                    dists.push(fit(Family::ExtremeI, st.fit, &x).ok());
                 }
             }
+            let levels: Vec<f64> = dists.iter().map(|d| d.as_ref().map_or(f64::NAN, |d| d.cdf(im))).collect();
             out.push((
                 key("confidence", &name, 0, f64::NAN, class.name(), Family::ExtremeI.name()),
                 levels.iter().sum::<f64>() / levels.len() as f64,
             ));
+            by_class.push((class, dists));
         }
+        table5.push(super::refit::GroupFits { name, span_m: l, by_class });
     }
+    out.extend(super::refit::statistics(plan, &table5, &main_label));
     for &b in &plan.design.validation_bridges {
         for &lc in &plan.design.load_cases {
             for &class in &classes {

@@ -18,6 +18,7 @@ pub mod distribution;
 pub mod figures;
 pub mod impact;
 pub mod paper;
+pub mod refit;
 pub mod report;
 pub mod trends;
 

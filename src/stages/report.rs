@@ -563,6 +563,35 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
             .collect();
         let _ = writeln!(w, "| {group} | {} |", cells.join(" | "));
     }
+    let _ = writeln!(w, "\n## Eq. (11) refitted to this model [{level:.0} % interval]\n\nEq. (11)'s form, IM = R x (0.33 + s (16.76 - L)) below 16.76 m and R x 0.33 past it, with the class terms R and the span slope s fitted (`src/stages/refit.rs`): for each bridge group and class the design value is the IM with a {:.1} % Extreme-I confidence (`confidence.refit_level`, the median of the paper's Table 5 levels; the CDF averaged over the load cases, as Table 5's), and the form is fitted to these by least squares on their logarithms.\n", plan.confidence.refit_level * 100.0);
+    let slope = boot.get("refit_slope", &main, 0, "", "").map_or("-".into(), |(v, lo, hi)| with_interval(v, lo, hi));
+    let _ = writeln!(w, "Span slope s: paper {} per m, refit {slope} per m.\n", crate::codes::SPAN_SLOPE);
+    let group_names: Vec<String> = groups(&plan.design, &crate::stages::spans(plan)).into_iter().map(|g| g.0).collect();
+    let _ = writeln!(
+        w,
+        "| class | RSI, paper | R, refit | {} | {} |\n|---|---|---|{}",
+        group_names.iter().map(|g| format!("design value, bridges {g}")).collect::<Vec<_>>().join(" | "),
+        group_names.iter().map(|g| format!("confidence under the refit, bridges {g}")).collect::<Vec<_>>().join(" | "),
+        "---|".repeat(2 * group_names.len())
+    );
+    for c in CLASSES.iter().rev() {
+        let Some(class) = crate::road::RoadClass::from_name(c).filter(|k| plan.design.road_classes.contains(k)) else { continue };
+        let Some(rsi) = plan.confidence.rsi.get(&class) else { continue };
+        let iv = |stat: &str, b: &str| boot.get(stat, b, 0, c, "").map_or("-".into(), |(v, lo, hi)| with_interval(v, lo, hi));
+        let pct = |b: &str| {
+            boot.get("refit_confidence", b, 0, c, "")
+                .map_or("-".into(), |(v, lo, hi)| format!("{:.1} % [{:.1}, {:.1}]", v * 100.0, lo * 100.0, hi * 100.0))
+        };
+        let _ = writeln!(
+            w,
+            "| {} | {rsi} | {} | {} | {} |",
+            c.replace('_', " "),
+            iv("refit_rsi", &main),
+            group_names.iter().map(|g| iv("design_value", g)).collect::<Vec<_>>().join(" | "),
+            group_names.iter().map(|g| pct(g)).collect::<Vec<_>>().join(" | ")
+        );
+    }
+    let _ = writeln!(w, "\nThe paper's Eq. (11) against the refit: where the refit's R is below the paper's RSI, Eq. (11) is conservative for this model (Table 5 above: its confidence levels); a refit slope whose interval excludes 0.01 says the span term does not carry over. The confidence under the refit differs from the level where one slope cannot serve every class.");
     let _ = writeln!(w, "\n## Trends: the normalised case-mean curve against speed [{level:.0} % interval]\n\nEach case mean (20 replicates) over its (bridge, load case, class) mean over the speeds, averaged over the main bridges and load cases; 1 everywhere if speed had no effect. The paper: \"jump up and down\", no clear trend (p. 27). The trend checks below read each statement of the paper as a region of its statistic (`src/stages/trends.rs`).\n");
     let mut speeds = plan.design.speeds_kmh.clone();
     speeds.sort_by(f64::total_cmp);

@@ -1,4 +1,5 @@
-//! `[confidence]`: the road surface index of Eq. (11) per road class.
+//! `[confidence]`: the road surface index of Eq. (11) per road class, and the confidence level
+//! of the report's refit of Eq. (11).
 
 use std::collections::BTreeMap;
 
@@ -12,11 +13,19 @@ use road::RoadClass;
 pub struct RawConfidence {
     /// The road surface index of Eq. (11) per class.
     pub rsi: BTreeMap<RoadClass, f64>,
+    /// The confidence level the refit of Eq. (11) gives every design value.
+    #[serde(default = "default_refit_level")]
+    pub refit_level: f64,
+}
+
+fn default_refit_level() -> f64 {
+    0.99
 }
 
 #[derive(Debug, Clone, Serialize)]
 pub struct ConfidencePlan {
     pub rsi: BTreeMap<RoadClass, f64>,
+    pub refit_level: f64,
 }
 
 /// Checks the table for the design's road classes (`classes`, from `[design]`): every rough
@@ -28,7 +37,11 @@ pub fn check(c: RawConfidence, classes: &[RoadClass]) -> Result<ConfidencePlan, 
             c.rsi.get(class).ok_or_else(|| invalid(&key, "(missing)", "every rough class of design.road_classes needs its road surface index"))?;
         num(&key, *v, 0.0, 1000.0, true)?;
     }
-    Ok(ConfidencePlan { rsi: c.rsi })
+    let refit_level = c.refit_level;
+    if !(refit_level.is_finite() && refit_level > 0.5 && refit_level < 1.0) {
+        return Err(invalid("confidence.refit_level", refit_level, "must be a finite number in (0.5, 1): a confidence level of a design value"));
+    }
+    Ok(ConfidencePlan { rsi: c.rsi, refit_level })
 }
 
 #[cfg(test)]
@@ -52,5 +65,8 @@ mod tests {
         assert_eq!(e, "`confidence.rsi.good` = 0: must be a finite number in (0, 1000]");
         assert!(confidence("rsi = { great = 1.0 }", &[]).unwrap_err().starts_with("unknown variant `great`"));
         assert!(confidence("rsi = { good = 1.0 }\nrsj = 1", &[]).unwrap_err().starts_with("unknown field `rsj`"));
+        assert_eq!(confidence("rsi = { good = 1.0 }", &[]).unwrap().refit_level, 0.99);
+        let e = confidence("rsi = { good = 1.0 }\nrefit_level = 1.0", &[]).unwrap_err();
+        assert!(e.starts_with("`confidence.refit_level` = 1: must be a finite number in (0.5, 1)"), "{e}");
     }
 }

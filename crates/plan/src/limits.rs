@@ -199,11 +199,14 @@ impl Limits {
 
 /// A low estimate of bridge `b`'s first vertical-bending frequency, Hz, before the modes stage
 /// solves it, for the cost bounds only (no stage reads it). With `calibrate_f1_hz` it is that
-/// target: the stage scales the stiffness to meet it exactly. Otherwise it is half the simply
-/// supported beam's f1 = (pi / 2 L^2) sqrt(EI / m) of the girders alone (the deck's composite
-/// action only stiffens the bridge) with every mass of the cross-section; for `calibrate_like`
-/// it is scaled by the reference's target over twice the reference's beam value, never up.
-/// A margin of 2, not a proof: the run checks the profile against the solved frequency too.
+/// target: the stage scales the stiffness to meet it exactly. Otherwise it is the simply
+/// supported beam's f1 = (pi / 2 L^2) sqrt(EI / m) of the girders alone with every mass of the
+/// cross-section: the deck, the diaphragms and the composite action only add stiffness to the
+/// same mass, so the model's f1 is above it (Rayleigh; the model's uncalibrated f1 of the
+/// paper's 7 bridges is 1.25-1.73 times it). For `calibrate_like` it is scaled by the
+/// reference's target over the reference's beam value, never up. The run checks the profile
+/// against the solved frequency too. (A margin of 2 on this bound refused the sensitivity
+/// study's uncalibrated variant, whose run-out is long enough.)
 pub fn f1_bound_hz(b: &Bridge, bridges: &[Bridge]) -> f64 {
     if let Some(f) = b.calibrate_f1_hz {
         return f;
@@ -213,8 +216,8 @@ pub fn f1_bound_hz(b: &Bridge, bridges: &[Bridge]) -> f64 {
         let m = b.density_kg_m3 * (b.girders as f64 * b.girder_area_m2 + b.deck_width_m * b.deck_thickness_m) + b.barrier_mass_kg_per_m;
         std::f64::consts::PI / (2.0 * b.span_m * b.span_m) * (ei / m).sqrt()
     };
-    let own = 0.5 * beam(b);
-    let scale = b.calibrate_like.and_then(|id| bridges.iter().find(|r| r.id == id)).and_then(|r| r.calibrate_f1_hz.map(|t| t / (2.0 * beam(r))));
+    let own = beam(b);
+    let scale = b.calibrate_like.and_then(|id| bridges.iter().find(|r| r.id == id)).and_then(|r| r.calibrate_f1_hz.map(|t| t / beam(r)));
     own * scale.unwrap_or(1.0).min(1.0)
 }
 
@@ -359,14 +362,14 @@ mod tests {
         assert!(e.starts_with("`coupled.dt_s` = 0.001: too fine: the slowest crossing (bridge 1, 30 km/h) takes 4200 RK4 steps (4.2 s on the road, 0 s of free vibration)"), "{e}");
         assert!(e.contains("the design 119000 steps, about 1 s of CPU"), "{e}");
         // The free vibration counts: one period of this beam's low estimate is most of the time.
-        // This beam's low estimate: half of pi / (2 L^2) sqrt(EI / m) = 6.26 Hz.
+        // This beam's low estimate: pi / (2 L^2) sqrt(EI / m) = 12.52 Hz.
         let f = f1_bound_hz(&b[0], &b);
-        assert!((f - 6.26).abs() < 0.01, "{f}");
-        // 100 periods, 16 s, need 166 m of run-out at 36 km/h.
+        assert!((f - 12.52).abs() < 0.01, "{f}");
+        // 100 periods, 8 s, need 86 m of run-out at 36 km/h.
         let e = l.check_steps(&design(vec![36.0]), &b, &road(0.0), 6.0, 1e-3, 100.0).unwrap_err().to_string();
         assert!(e.starts_with("`road.run_out_m` = 40: must exceed the vehicle's length (6 m) plus the free-vibration distance: at 36 km/h"), "{e}");
         let far = RoadPlan { run_out_m: 200.0, ..road(0.0) };
         let e = l.check_steps(&design(vec![36.0]), &b, &far, 6.0, 1e-3, 100.0).unwrap_err().to_string();
-        assert!(e.starts_with("`coupled.free_vibration_periods` = 100: too long: the slowest crossing (bridge 1, 36 km/h) takes 17478 RK4 steps (1.5 s on the road, 15.98 s of free vibration)"), "{e}");
+        assert!(e.starts_with("`coupled.free_vibration_periods` = 100: too long: the slowest crossing (bridge 1, 36 km/h) takes 9489 RK4 steps (1.5 s on the road, 7.989 s of free vibration)"), "{e}");
     }
 }
