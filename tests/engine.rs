@@ -16,6 +16,8 @@ struct P {
     y: i64,
     cases: Vec<i64>,
     fail_case: Option<i64>,
+    /// Compute c's cases in batches of at most 2 cases with the same value mod 3.
+    batched: bool,
     calls: Arc<Mutex<Vec<String>>>,
 }
 
@@ -83,6 +85,8 @@ struct Pc {
     #[serde(skip)]
     fail_case: Option<i64>,
     #[serde(skip)]
+    batched: bool,
+    #[serde(skip)]
     calls: Arc<Mutex<Vec<String>>>,
 }
 
@@ -97,14 +101,25 @@ impl Stage for C {
         let b = read(ctx, "b")?;
         let hb = ctx.input_hash("b", "out")?.to_string();
         let specs: Vec<CaseSpec> = p.cases.iter().map(|c| CaseSpec { id: format!("case{c}"), params: json!({ "c": c, "b": hb }) }).collect();
-        let out: Vec<i64> = ctx.cases(&specs, |i| {
+        let one = |i: usize| {
             let c = p.cases[i];
-            p.calls.lock().unwrap().push(format!("c{c}"));
             if p.fail_case == Some(c) {
                 return Err(StageError::failed("deliberate failure"));
             }
             Ok(b * 100 + c)
-        })?;
+        };
+        let out: Vec<i64> = if p.batched {
+            let batch: Vec<u64> = p.cases.iter().map(|c| c.rem_euclid(3) as u64).collect();
+            ctx.case_batches(&specs, &batch, 2, |ix| {
+                p.calls.lock().unwrap().push(format!("c{:?}", ix.iter().map(|&i| p.cases[i]).collect::<Vec<_>>()));
+                ix.iter().map(|&i| one(i)).collect()
+            })?
+        } else {
+            ctx.cases(&specs, |i| {
+                p.calls.lock().unwrap().push(format!("c{}", p.cases[i]));
+                one(i)
+            })?
+        };
         Ok(vec![Output::table("out", &Table::new().with("v", Column::I64(out)), Some("c.parquet"))?])
     }
 }
@@ -119,7 +134,7 @@ fn pipeline() -> Pipeline<P> {
     Pipeline::new(vec![
         wire(A, |p: &P| Px { x: p.x, calls: p.calls.clone() }, &prints),
         wire(B, |p: &P| Py { y: p.y, calls: p.calls.clone() }, &prints),
-        wire(C, |p: &P| Pc { cases: p.cases.clone(), fail_case: p.fail_case, calls: p.calls.clone() }, &prints),
+        wire(C, |p: &P| Pc { cases: p.cases.clone(), fail_case: p.fail_case, batched: p.batched, calls: p.calls.clone() }, &prints),
     ])
     .unwrap()
 }
@@ -202,6 +217,42 @@ fn an_added_case_runs_alone() {
         ref s => panic!("{s:?}"),
     }
     assert_eq!(c_values(&rs), [201, 202, 207]);
+}
+
+#[test]
+fn batched_cases_are_cached_one_by_one_and_give_what_they_give_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let mut p = P::new(10, 1, &[1, 2, 4, 7, 5, 10, 3]);
+    p.batched = true;
+    let rs = run(&store, &p);
+    // Batches of one residue mod 3, at most 2 cases each, each in case order (the batches
+    // run in parallel, so in any order).
+    let mut took = p.took();
+    took.retain(|c| c.starts_with("c["));
+    took.sort();
+    assert_eq!(took, ["c[1, 4]", "c[2, 5]", "c[3]", "c[7, 10]"]);
+    let alone = tempfile::tempdir().unwrap();
+    let q = P::new(10, 1, &[1, 2, 4, 7, 5, 10, 3]);
+    assert_eq!(c_values(&rs), c_values(&run(&Store::new(alone.path()), &q)));
+    // The cache holds each case alone: unbatched, a run with one case more computes only it.
+    let q = P::new(10, 1, &[1, 2, 4, 7, 5, 10, 3, 8]);
+    let rs = run(&store, &q);
+    assert_eq!(q.took(), ["c8"]);
+    assert_eq!(c_values(&rs), [201, 202, 204, 207, 205, 210, 203, 208]);
+    // A failure is that case's alone, reported by its name; its batch mates are cached.
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let mut p = P::new(10, 1, &[1, 4, 2]);
+    (p.batched, p.fail_case) = (true, Some(4));
+    match &run(&store, &p)[2].state {
+        State::Failed(e) => assert!(e.contains("case case4") && e.contains("deliberate"), "{e}"),
+        s => panic!("{s:?}"),
+    }
+    p.took();
+    (p.batched, p.fail_case) = (false, None);
+    run(&store, &p);
+    assert_eq!(p.took(), ["c4"]);
 }
 
 #[test]

@@ -70,9 +70,12 @@ pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Times the coupled crossings of replicate 1 of every (bridge, load case, speed, class) of
-/// the design (no cache), and extrapolates to the whole design. The crossings are built as the
-/// coupled stage builds them (the study layer), from the same tables.
+/// Times the coupled crossings (no cache) as the coupled stage computes them: batched by bridge,
+/// load case and speed, `LANES` at a time. The sample is the first batch of every (bridge, load
+/// case, speed): for the paper, every crossing. Every crossing of a cell takes the same steps,
+/// so crossings per second and the cost per step compare with a sample of one replicate per
+/// cell (what this bench timed before the lanes). The crossings are built as the coupled stage
+/// builds them (the study layer), from the same tables.
 pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     use rayon::prelude::*;
     let mp = modes_params(plan);
@@ -81,7 +84,20 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     let truck = plan.vehicle.truck.model();
     let profiles = profiles_params(plan);
     let all = crate::study::cells(&plan.design);
-    let sample: Vec<_> = all.iter().filter(|c| c.replicate == 1).cloned().collect();
+    // The first batch of every (bridge, load case, speed), in case order.
+    let sample: Vec<_> = {
+        let batch = coupled::batches(&all);
+        let mut taken: std::collections::BTreeMap<u64, usize> = Default::default();
+        all.iter()
+            .zip(&batch)
+            .filter(|(_, b)| {
+                let n = taken.entry(**b).or_default();
+                *n += 1;
+                *n <= coupled::LANES
+            })
+            .map(|(c, _)| *c)
+            .collect()
+    };
     let mut bridges = std::collections::BTreeMap::new();
     for (s, k) in solved.iter().zip(&scale) {
         let (deck, girders, spectrum) = modes::tables_of(s, *k);
@@ -98,28 +114,49 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
         ((settings.approach_m + mb.span_m + truck.length_m()) / v + settings.free_vibration_periods / f1) / settings.dt_s
     };
     let steps: f64 = sample.iter().map(steps_of).sum();
+    // Batched as the coupled stage batches them: the cells of one bridge, load case and speed.
+    let batch = coupled::batches(&sample);
+    let mut groups: std::collections::BTreeMap<u64, Vec<usize>> = Default::default();
+    for (i, b) in batch.iter().enumerate() {
+        groups.entry(*b).or_default().push(i);
+    }
+    let chunks: Vec<Vec<usize>> = groups.values().flat_map(|g| g.chunks(coupled::LANES).map(<[usize]>::to_vec)).collect();
     let mut times = Vec::new();
+    let mut work = crate::coupled::Work::default();
     for _ in 0..repeat {
         let (t, r) = timed(|| {
-            sample
+            chunks
                 .par_iter()
-                .zip(&profiles)
-                .map(|(c, p)| coupled::run_case(&settings, &bridges[&(c.bridge, c.load_case)], &truck, c, p))
+                .map(|ix| {
+                    let c = &sample[ix[0]];
+                    let roads: Vec<_> = ix.iter().map(|&i| profiles[i].clone()).collect();
+                    let (rs, w) = coupled::run_cases(&settings, &bridges[&(c.bridge, c.load_case)], &truck, c, &roads);
+                    rs.into_iter().collect::<Result<Vec<_>, _>>().map(|_| w)
+                })
                 .collect::<Result<Vec<_>, _>>()
         });
-        r.map_err(|e| anyhow::anyhow!("{e}"))?;
+        work = crate::coupled::Work::default();
+        for w in r.map_err(|e| anyhow::anyhow!("{e}"))? {
+            work.add(&w);
+        }
         times.push(t);
     }
     let t = median(times);
     let threads = rayon::current_num_threads();
     let all_steps: f64 = all.iter().map(steps_of).sum();
-    println!("coupled: {} crossings (replicate 1 of every case), {threads} threads, median {t:.3} s over {repeat} runs", sample.len());
+    println!(
+        "coupled: {} crossings (the first batch of every bridge, load case and speed: {} batches of up to {}), {threads} threads, median {t:.3} s over {repeat} runs",
+        sample.len(),
+        chunks.len(),
+        coupled::LANES
+    );
     println!(
         "  {:.0} crossings/s; {:.2} us per time step per thread ({:.0} steps in all)",
         sample.len() as f64 / t,
         t * threads as f64 / steps * 1e6,
         steps
     );
-    println!("  the whole design ({} crossings, {:.2e} steps): about {:.1} s cold", all.len(), all_steps, t * all_steps / steps);
+    println!("  last run: {}", work.summary());
+    println!("  the whole design ({} crossings, {:.2e} steps): about {:.1} s of crossings cold", all.len(), all_steps, t * all_steps / steps);
     Ok(())
 }

@@ -8,20 +8,6 @@ pub trait Line: Send + Sync {
     fn fields(&self) -> usize;
     /// Writes f_i(x) and df_i/dx for every field; false (and nothing written) off the bridge.
     fn eval(&self, x: f64, f: &mut [f64], df: &mut [f64]) -> bool;
-
-    /// The surface motion under a contact from modal coordinates, in one pass: writes f_i(x)
-    /// and returns (sum f_i xi_i, sum f_i xi'_i + v sum f'_i xi_i); None off the bridge.
-    fn deflection(&self, x: f64, v: f64, xi: &[f64], xid: &[f64], f: &mut [f64], df: &mut [f64]) -> Option<(f64, f64)> {
-        if !self.eval(x, f, df) {
-            return None;
-        }
-        let (mut w, mut wd) = (0.0, 0.0);
-        for i in 0..xi.len() {
-            w += f[i] * xi[i];
-            wd += f[i] * xid[i] + v * df[i] * xi[i];
-        }
-        Some((w, wd))
-    }
 }
 
 /// Exact cubic Hermite tables of finite-element fields along a line (see `bridge::field`).
@@ -84,22 +70,6 @@ impl Line for HermiteLine {
             df[i] = d[0] * c0[i] + d[1] * c1[i] + d[2] * c2[i] + d[3] * c3[i];
         }
         true
-    }
-
-    #[inline]
-    fn deflection(&self, x: f64, v: f64, xi: &[f64], xid: &[f64], f: &mut [f64], _df: &mut [f64]) -> Option<(f64, f64)> {
-        let (hv, hd, [c0, c1, c2, c3]) = self.block(x)?;
-        let n = self.fields;
-        let (f, xi, xid) = (&mut f[..n], &xi[..n], &xid[..n]);
-        let (mut w, mut wd) = (0.0, 0.0);
-        for i in 0..n {
-            let fi = hv[0] * c0[i] + hv[1] * c1[i] + hv[2] * c2[i] + hv[3] * c3[i];
-            let dfi = hd[0] * c0[i] + hd[1] * c1[i] + hd[2] * c2[i] + hd[3] * c3[i];
-            f[i] = fi;
-            w += fi * xi[i];
-            wd += fi * xid[i] + v * dfi * xi[i];
-        }
-        Some((w, wd))
     }
 }
 

@@ -50,7 +50,7 @@ impl ContactLog {
         ContactLog { window, ..Default::default() }
     }
 
-    fn overlap(&self, a: f64, b: f64) -> f64 {
+    pub(crate) fn overlap(&self, a: f64, b: f64) -> f64 {
         (b.min(self.window.1) - a.max(self.window.0)).max(0.0)
     }
 
@@ -71,11 +71,11 @@ pub struct Stepper {
     tmp: Vec<f64>,
     y0: Vec<f64>,
     y1: Vec<f64>,
-    f1: Vec<f64>,
+    pub(crate) f1: Vec<f64>,
     /// f1, p1 and lin1 hold the derivative, forces and would-be forces at the current state.
-    cached: bool,
-    p1: Vec<f64>,
-    lin1: Vec<f64>,
+    pub(crate) cached: bool,
+    pub(crate) p1: Vec<f64>,
+    pub(crate) lin1: Vec<f64>,
     lin0: Vec<f64>,
     dense: Vec<f64>,
     ddense: Vec<f64>,

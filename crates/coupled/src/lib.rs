@@ -20,14 +20,16 @@
 pub mod bridge;
 pub mod contact;
 pub mod integrate;
+pub mod lanes;
 pub mod law;
 pub mod run;
 pub mod scratch;
 pub mod system;
+mod wide;
 
 pub use bridge::{HermiteLine, Line, ModalBridge, SineLine};
 pub use law::ContactLaw;
-pub use run::{check_step, crossing, crossing_with, Crossing, CrossingResult, History};
+pub use run::{check_step, crossing, crossing_lanes, crossing_with, Crossing, CrossingResult, History, Work};
 
 /// Newmark's average acceleration, an independent cross-check of the RK4 solver: test-only.
 #[cfg(test)]
@@ -36,3 +38,5 @@ mod newmark;
 mod verify;
 #[cfg(test)]
 mod verify_contact;
+#[cfg(test)]
+mod verify_lanes;

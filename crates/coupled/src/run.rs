@@ -17,13 +17,14 @@
 use thiserror::Error;
 
 use super::bridge::ModalBridge;
-use super::contact::{ContactLaw, ContactLog, Stepper};
+use super::contact::{ContactLaw, ContactLog};
 use super::integrate::System;
+use super::lanes::LaneStepper;
 use super::system::{Alone, Coupled, Scratch, SystemError};
 use road::Profile;
 use vehicle::VehicleModel;
 
-#[derive(Debug, Error, PartialEq)]
+#[derive(Debug, Clone, Error, PartialEq)]
 pub enum CoupledError {
     #[error("time step {dt_s} s is too coarse for the highest frequency in the system, {f_max_hz:.1} Hz ({what}): it must be at most {limit_s:.3e} s (8 steps per period)")]
     TimeStep { dt_s: f64, f_max_hz: f64, what: String, limit_s: f64 },
@@ -135,15 +136,16 @@ impl<'a> Twins<'a> {
         Twins { lead, of_vehicle, of_contact }
     }
 
-    /// The full system's contact forces from the lead system's.
-    fn forces(&self, lead: &[f64], full: &mut [f64]) {
-        for (f, &l) in full.iter_mut().zip(&self.of_contact) {
-            *f = lead[l];
+    /// The full system's contact forces from the lead system's (`lanes` lanes each).
+    fn forces(&self, lead: &[f64], full: &mut [f64], lanes: usize) {
+        for (c, &lc) in self.of_contact.iter().enumerate() {
+            full[c * lanes..(c + 1) * lanes].copy_from_slice(&lead[lc * lanes..(lc + 1) * lanes]);
         }
     }
 
     /// Hands the approach over to the full system: every vehicle takes its lead's state and
-    /// tyre modes, and the lead's contact events are logged for every twin (in time order).
+    /// tyre modes, and the lead's contact events are logged for every twin (in time order), lane
+    /// by lane.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn expand(
         &self,
@@ -153,31 +155,34 @@ impl<'a> Twins<'a> {
         y_full: &mut [f64],
         s_lead: &Scratch,
         s_full: &mut Scratch,
-        log_lead: ContactLog,
-        log: &mut ContactLog,
+        logs_lead: &[ContactLog],
+        logs: &mut [ContactLog],
     ) {
+        let nl = full.lane_count();
         let m2 = 2 * full.bridge.modes();
         for (v, &li) in full.vehicles.iter().zip(&self.of_vehicle) {
-            let from = lead.vehicles[li].offset - m2;
-            y_full[v.offset - m2..v.offset - m2 + 2 * v.n].copy_from_slice(&y_lead[from..from + 2 * v.n]);
+            let (from, to) = ((lead.vehicles[li].offset - m2) * nl, (v.offset - m2) * nl);
+            y_full[to..to + 2 * v.n * nl].copy_from_slice(&y_lead[from..from + 2 * v.n * nl]);
         }
-        for (a, &l) in s_full.airborne.iter_mut().zip(&self.of_contact) {
-            *a = s_lead.airborne[l];
+        for (c, &lc) in self.of_contact.iter().enumerate() {
+            s_full.airborne[c * nl..(c + 1) * nl].copy_from_slice(&s_lead.airborne[lc * nl..(lc + 1) * nl]);
         }
-        self.forces(&s_lead.p_start, &mut s_full.p_start);
-        let mut events: Vec<(f64, usize, bool)> = Vec::new();
-        for &(t, l, lifted) in &log_lead.events {
-            for (g, _) in self.of_contact.iter().enumerate().filter(|(_, &c)| c == l) {
-                events.push((t, g, lifted));
-                if lifted && log.inside(t) {
-                    log.separations += 1;
+        self.forces(&s_lead.p_start, &mut s_full.p_start, nl);
+        for (log_lead, log) in logs_lead.iter().zip(logs.iter_mut()) {
+            let mut events: Vec<(f64, usize, bool)> = Vec::new();
+            for &(t, l, lifted) in &log_lead.events {
+                for (g, _) in self.of_contact.iter().enumerate().filter(|(_, &c)| c == l) {
+                    events.push((t, g, lifted));
+                    if lifted && log.inside(t) {
+                        log.separations += 1;
+                    }
                 }
             }
+            events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            log.events.extend(events);
+            log.airborne_s += log_lead.airborne_s;
+            log.unresolved_steps += log_lead.unresolved_steps;
         }
-        events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        log.events.extend(events);
-        log.airborne_s += log_lead.airborne_s;
-        log.unresolved_steps += log_lead.unresolved_steps;
     }
 }
 
@@ -274,37 +279,100 @@ pub fn crossing(c: &Crossing) -> Result<CrossingResult, CoupledError> {
 
 /// Runs one crossing under the given tyre law.
 pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, CoupledError> {
+    crossing_lanes(c, &[c.profile], law)?.0.pop().expect("one lane, one result")
+}
+
+/// Where the time of some crossings went: the steps with the vehicles alone before the bridge
+/// and the steps with the bridge, each counted per crossing (lane), and the thread time of each.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Work {
+    pub crossings: usize,
+    pub approach_steps: u64,
+    pub bridge_steps: u64,
+    pub approach_s: f64,
+    pub bridge_s: f64,
+}
+
+impl Work {
+    pub fn add(&mut self, o: &Work) {
+        self.crossings += o.crossings;
+        self.approach_steps += o.approach_steps;
+        self.bridge_steps += o.bridge_steps;
+        self.approach_s += o.approach_s;
+        self.bridge_s += o.bridge_s;
+    }
+
+    /// One line for users: the steps of each kind and their cost per step of one crossing.
+    pub fn summary(&self) -> String {
+        let us = |s: f64, n: u64| if n > 0 { s / n as f64 * 1e6 } else { 0.0 };
+        format!(
+            "{} crossings: {:.3e} steps before the bridge at {:.3} us, {:.3e} with the bridge at {:.3} us (per crossing and step, thread time {:.1} s)",
+            self.crossings,
+            self.approach_steps as f64,
+            us(self.approach_s, self.approach_steps),
+            self.bridge_steps as f64,
+            us(self.bridge_s, self.bridge_steps),
+            self.approach_s + self.bridge_s
+        )
+    }
+}
+
+/// Runs the crossing `c` on each of `profiles` (its own `profile` is not read), all in
+/// lockstep ([`super::lanes`]): each result is bit for bit that of the crossing run alone. The
+/// outer error is the setup's (every lane's); a lane that diverges fails alone. A history is
+/// kept only of a single lane.
+#[allow(clippy::type_complexity)]
+pub fn crossing_lanes(
+    c: &Crossing,
+    profiles: &[Option<&Profile>],
+    law: ContactLaw,
+) -> Result<(Vec<Result<CrossingResult, CoupledError>>, Work), CoupledError> {
+    let clock = std::time::Instant::now();
+    let mut approach_s = 0.0;
     let b = c.bridge;
     let m = b.modes();
+    let nl = profiles.len();
+    assert!(nl >= 1, "at least one lane");
+    assert!(!c.record_history || nl == 1, "a history is kept of one crossing at a time");
     check_step(b, &c.vehicles, c.dt_s)?;
     let length = c.vehicles.iter().map(|(v, _)| v.length_m()).fold(0.0, f64::max);
     let x0 = -c.approach_m;
-    let sys = Coupled::new(b, &c.vehicles, c.profile, c.speed_m_s, x0)?;
+    let v = c.speed_m_s;
+    let sys = Coupled::lanes(b, &c.vehicles, profiles.to_vec(), v, x0)?;
+    let d1 = sys.lane_dim();
     let mut y = vec![0.0; sys.dim()];
     // Off the bridge, vehicles of the same model move identically (they start together on the
     // one profile under every wheel), so the approach integrates each model once ([`Twins`]).
     let twins = Twins::of(&c.vehicles);
-    let lead = Coupled::new(b, &twins.lead, c.profile, c.speed_m_s, x0)?;
+    let lead = Coupled::lanes(b, &twins.lead, profiles.to_vec(), v, x0)?;
     let alone = Alone(&lead);
+    // Each lane alone, for its steps that switch a tyre.
+    let singles: Vec<Coupled> = (0..nl).map(|l| sys.lane(l)).collect();
+    let lead_singles: Vec<Coupled> = (0..nl).map(|l| lead.lane(l)).collect();
+    let alone_singles: Vec<Alone> = lead_singles.iter().map(Alone).collect();
     let mut y_alone = vec![0.0; alone.dim()];
-    // Static equilibrium on the approach.
-    for (vi, (v, _)) in twins.lead.iter().enumerate() {
-        let u: Vec<f64> = v.contacts.iter().map(|ct| super::system::road_at(c.profile, x0 + ct.x_m).0).collect();
-        let (q, _) = v.equilibrium(&u);
-        let off = lead.vehicles[vi].offset - 2 * m;
-        y_alone[off..off + v.dofs()].copy_from_slice(q.as_slice());
+    // Static equilibrium on the approach, lane by lane.
+    for (l, p) in profiles.iter().enumerate() {
+        for (vi, (veh, _)) in twins.lead.iter().enumerate() {
+            let u: Vec<f64> = veh.contacts.iter().map(|ct| super::system::road_at(*p, x0 + ct.x_m).0).collect();
+            let (q, _) = veh.equilibrium(&u);
+            let off = (lead.vehicles[vi].offset - 2 * m) * nl;
+            for (k, qk) in q.iter().enumerate() {
+                y_alone[off + k * nl + l] = *qk;
+            }
+        }
     }
     let t_end = c.duration_s();
     let steps = steps(t_end, c.dt_s) as usize;
     // Some contact is on the bridge in [t_on, t_off].
-    let (t_on, t_off) = (c.approach_m / c.speed_m_s, (c.approach_m + b.span_m + length) / c.speed_m_s);
-    let mut log = ContactLog::new((t_on, t_off));
+    let (t_on, t_off) = (c.approach_m / v, (c.approach_m + b.span_m + length) / v);
+    let mut logs = vec![ContactLog::new((t_on, t_off)); nl];
     let g = b.girder_phi.len();
     let loads = static_loads(&c.vehicles);
     let mut s = sys.scratch();
     let nc = sys.contacts();
-    let mut rd = vec![f64::NEG_INFINITY; g];
-    let mut min_p = f64::INFINITY;
+    let mut rd = vec![f64::NEG_INFINITY; g * nl];
+    let mut min_p = vec![f64::INFINITY; nl];
     let mut hist = c.record_history.then(|| History {
         deflection_m: vec![Vec::new(); g],
         static_m: vec![Vec::new(); g],
@@ -312,28 +380,45 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
         ..Default::default()
     });
     let (mut f, mut df, mut modal) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-    let deflection = |y: &[f64], k: usize| -(0..m).map(|i| b.girder_phi[k][i] * y[i]).sum::<f64>();
-    let mut now = vec![0.0; g];
+    // [girder][lane], downward.
+    let mut now = vec![0.0; g * nl];
     let wheels: Vec<(f64, usize)> = sys.vehicles.iter().flat_map(|v| v.wheels.iter().map(|w| (w.x_m, w.line))).collect();
     let (mut inf, mut dinf) = (vec![0.0; g], vec![0.0; g]);
     // The last two samples of each girder's deflection, for the peak between samples.
-    let mut last = vec![[f64::NAN; 2]; g];
+    let mut last = vec![[f64::NAN; 2]; g * nl];
     // Linear law: pulling at the step starts stands for airborne.
-    let mut pulling = vec![false; nc];
+    let mut pulling = vec![false; nc * nl];
     // The vehicles alone while every stage of the step is before the bridge (front contact
     // at x < 0 at the step's end, with half a step to spare).
-    let alone_steps = (0..steps).take_while(|&n| x0 + c.speed_m_s * ((n as f64 + 1.5) * c.dt_s) < 0.0).count();
-    let mut stepper = Stepper::new(law, alone.dim(), lead.contacts());
-    let (mut s_alone, mut log_alone) = (lead.scratch(), ContactLog::new((t_on, t_off)));
+    let alone_steps = (0..steps).take_while(|&n| x0 + v * ((n as f64 + 1.5) * c.dt_s) < 0.0).count();
+    let mut stepper = LaneStepper::new(law, nl, alone.dim() / nl, lead.contacts());
+    let (mut s_alone, mut logs_alone) = (lead.scratch(), vec![ContactLog::new((t_on, t_off)); nl]);
+    let (mut s1_alone, mut s1) = (lead_singles[0].scratch(), singles[0].scratch());
+    // Per lane: the time its state was found not finite.
+    let mut diverged: Vec<Option<f64>> = vec![None; nl];
+    let finite = |y: &[f64], l: usize| y.iter().skip(l).step_by(nl).all(|v| v.is_finite());
     for n in 0..=steps {
         let t = n as f64 * c.dt_s;
         if n == alone_steps {
-            twins.expand(&lead, &sys, &y_alone, &mut y[2 * m..], &s_alone, &mut s, log_alone.clone(), &mut log);
-            stepper = Stepper::new(law, sys.dim(), nc);
+            approach_s = clock.elapsed().as_secs_f64();
+            twins.expand(&lead, &sys, &y_alone, &mut y[2 * m * nl..], &s_alone, &mut s, &logs_alone, &mut logs);
+            let dead = std::mem::take(&mut stepper.dead);
+            stepper = LaneStepper::new(law, nl, d1, nc);
+            stepper.dead = dead;
         }
         if n >= alone_steps {
-            for (k, v) in now.iter_mut().enumerate() {
-                *v = deflection(&y, k);
+            // -(sum over the modes in order) per girder and lane, as `Iterator::sum` adds
+            // (from -0.0), the lanes side by side.
+            for k in 0..g {
+                let d = &mut now[k * nl..(k + 1) * nl];
+                d.fill(-0.0);
+                for (i, gp) in b.girder_phi[k].iter().enumerate() {
+                    let yi = &y[i * nl..(i + 1) * nl];
+                    for l in 0..nl {
+                        d[l] += gp * yi[l];
+                    }
+                }
+                d.iter_mut().for_each(|v| *v = -*v);
             }
         } else {
             now.iter_mut().for_each(|v| *v = 0.0);
@@ -345,45 +430,53 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
         let t_next = (n + 1) as f64 * c.dt_s;
         // The step evaluates the contact forces at its start (t, y_n) into s.p_start.
         if n < alone_steps {
-            stepper.step(&alone, t, c.dt_s, t_next, &mut y_alone, &mut s_alone, &mut log_alone);
+            stepper.step(&alone, &alone_singles, t, c.dt_s, t_next, &mut y_alone, &mut s_alone, &mut s1_alone, &mut logs_alone);
             // Off the bridge only the history reads the forces (the tyre statistics and the
             // static correction start on the bridge, where `expand` hands them over).
             if hist.is_some() {
-                twins.forces(&s_alone.p_start, &mut s.p_start);
+                twins.forces(&s_alone.p_start, &mut s.p_start, nl);
             }
         } else {
-            stepper.step(&sys, t, c.dt_s, t_next, &mut y, &mut s, &mut log);
+            stepper.step(&sys, &singles, t, c.dt_s, t_next, &mut y, &mut s, &mut s1, &mut logs);
         }
         if c.static_correction && n >= alone_steps {
-            let x_front = x0 + c.speed_m_s * t;
-            for (&(xm, line), &p) in wheels.iter().zip(&s.p_start) {
+            let x_front = x0 + v * t;
+            for (ci, &(xm, line)) in wheels.iter().enumerate() {
                 if b.residual[line].eval(x_front + xm, &mut inf, &mut dinf) {
+                    let p = &s.p_start[ci * nl..(ci + 1) * nl];
                     for k in 0..g {
-                        now[k] += p * inf[k];
+                        for l in 0..nl {
+                            now[k * nl + l] += p[l] * inf[k];
+                        }
                     }
                 }
             }
         }
         peak(&mut rd, &mut last, &now);
         if t >= t_on && t <= t_off {
-            min_p = s.p_start.iter().fold(min_p, |a, p| a.min(*p));
+            for (l, mp) in min_p.iter_mut().enumerate() {
+                *mp = (0..nc).map(|ci| s.p_start[ci * nl + l]).fold(*mp, |a, p| a.min(p));
+            }
             if law == ContactLaw::Linear {
-                let mut any = false;
-                for (was, p) in pulling.iter_mut().zip(&s.p_start) {
-                    let now_pulling = *p < 0.0;
-                    if now_pulling && !*was {
-                        log.separations += 1;
+                for (l, log) in logs.iter_mut().enumerate() {
+                    let mut any = false;
+                    for ci in 0..nc {
+                        let (was, p) = (&mut pulling[ci * nl + l], s.p_start[ci * nl + l]);
+                        let now_pulling = p < 0.0;
+                        if now_pulling && !*was {
+                            log.separations += 1;
+                        }
+                        *was = now_pulling;
+                        any |= now_pulling;
                     }
-                    *was = now_pulling;
-                    any |= now_pulling;
-                }
-                if any {
-                    log.airborne_s += (t_next.min(t_off) - t).max(0.0);
+                    if any {
+                        log.airborne_s += (t_next.min(t_off) - t).max(0.0);
+                    }
                 }
             }
         }
         if let Some(h) = hist.as_mut() {
-            let x_front = x0 + c.speed_m_s * t;
+            let x_front = x0 + v * t;
             h.t_s.push(t);
             h.x_front_m.push(x_front);
             let (st, _) = static_at(b, &loads, x_front, &mut f, &mut df, &mut modal, &mut inf, &mut dinf);
@@ -395,14 +488,23 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
                 h.tyre_force_n[i].push(*p);
             }
         }
-        if n % 64 == 0 && !(y.iter().all(|v| v.is_finite()) && y_alone.iter().all(|v| v.is_finite())) {
-            return Err(CoupledError::Diverged { t_s: t });
+        if n % 64 == 0 {
+            for l in 0..nl {
+                if diverged[l].is_none() && !(finite(&y, l) && finite(&y_alone, l)) {
+                    diverged[l] = Some(t);
+                    stepper.dead[l] = true;
+                }
+            }
         }
     }
-    if !y.iter().all(|v| v.is_finite()) {
-        return Err(CoupledError::Diverged { t_s: t_end });
-    }
-    // Static response: scan the vehicles across the bridge.
+    let work = Work {
+        crossings: nl,
+        approach_steps: (alone_steps * nl) as u64,
+        bridge_steps: ((steps - alone_steps) * nl) as u64,
+        approach_s,
+        bridge_s: clock.elapsed().as_secs_f64() - approach_s,
+    };
+    // Static response: scan the vehicles across the bridge (the same for every lane).
     let positions = 2000;
     let (mut rs, mut rsm) = (vec![0.0f64; g], vec![0.0f64; g]);
     for j in 0..=positions {
@@ -413,27 +515,40 @@ pub fn crossing_with(c: &Crossing, law: ContactLaw) -> Result<CrossingResult, Co
             rsm[k] = rsm[k].max(md[k]);
         }
     }
-    let (liftoff, min_p) = match law {
-        ContactLaw::Linear => (min_p < 0.0, min_p),
-        // Forces within the mode tolerance of zero count as zero; a lift-off between two
-        // steps still makes the smallest force zero.
-        ContactLaw::Unilateral => {
-            let lifted = log.separations > 0 || log.airborne_s > 0.0;
-            (lifted, if lifted { 0.0 } else { min_p.max(0.0) })
-        }
-    };
     let window = t_off - t_on;
-    let airborne_fraction = if window > 0.0 { log.airborne_s / window } else { 0.0 };
-    Ok(CrossingResult {
-        rd_m: rd,
-        rs_m: rs,
-        rs_modal_m: rsm,
-        min_tyre_force_n: min_p,
-        liftoff,
-        airborne_fraction,
-        separations: log.separations,
-        contact_events: log.events,
-        steps,
-        history: hist,
-    })
+    let results = logs
+        .into_iter()
+        .enumerate()
+        .map(|(l, log)| {
+            if let Some(t_s) = diverged[l] {
+                return Err(CoupledError::Diverged { t_s });
+            }
+            if !finite(&y, l) {
+                return Err(CoupledError::Diverged { t_s: t_end });
+            }
+            let (liftoff, min_p) = match law {
+                ContactLaw::Linear => (min_p[l] < 0.0, min_p[l]),
+                // Forces within the mode tolerance of zero count as zero; a lift-off between two
+                // steps still makes the smallest force zero.
+                ContactLaw::Unilateral => {
+                    let lifted = log.separations > 0 || log.airborne_s > 0.0;
+                    (lifted, if lifted { 0.0 } else { min_p[l].max(0.0) })
+                }
+            };
+            let airborne_fraction = if window > 0.0 { log.airborne_s / window } else { 0.0 };
+            Ok(CrossingResult {
+                rd_m: (0..g).map(|k| rd[k * nl + l]).collect(),
+                rs_m: rs.clone(),
+                rs_modal_m: rsm.clone(),
+                min_tyre_force_n: min_p,
+                liftoff,
+                airborne_fraction,
+                separations: log.separations,
+                contact_events: log.events,
+                steps,
+                history: hist.take(),
+            })
+        })
+        .collect();
+    Ok((results, work))
 }

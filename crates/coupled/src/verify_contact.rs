@@ -427,7 +427,7 @@ fn twin_vehicles_integrated_once_equal_the_full_approach() {
     }
     assert!(logl.separations > 0, "the test should include lift-offs");
     let (mut y, mut s, mut log) = (vec![f64::NAN; af.dim()], full.scratch(), ContactLog::new((0.0, 10.0)));
-    twins.expand(&lead, &full, &yl, &mut y, &sl, &mut s, logl, &mut log);
+    twins.expand(&lead, &full, &yl, &mut y, &sl, &mut s, &[logl], std::slice::from_mut(&mut log));
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&y), bits(&yf));
     assert_eq!(s.airborne, sf.airborne);

@@ -210,6 +210,21 @@ impl Ctx<'_> {
         R: Serialize + DeserializeOwned + Send,
         F: Fn(usize) -> Result<R, StageError> + Sync,
     {
+        let batch: Vec<u64> = (0..specs.len() as u64).collect();
+        self.case_batches(specs, &batch, 1, |ix| ix.iter().map(|&i| f(i)).collect())
+    }
+
+    /// [`Ctx::cases`] for cases computed together: the cases to compute with the same
+    /// `batch[i]` go to `f` in batches of at most `max_batch` (in case order), and `f` returns
+    /// one result per case given. What a case gives must not depend on its batch (the caller's
+    /// promise: the batch is only a way to share work), so the cache holds each case alone and
+    /// a shard or a rerun may batch it differently.
+    pub fn case_batches<R, F>(&self, specs: &[CaseSpec], batch: &[u64], max_batch: usize, f: F) -> Result<Vec<R>, StageError>
+    where
+        R: Serialize + DeserializeOwned + Send,
+        F: Fn(&[usize]) -> Vec<Result<R, StageError>> + Sync,
+    {
+        assert_eq!(batch.len(), specs.len(), "one batch id per case");
         // Keys and lookups in parallel too: at 10^5-10^6 cases an assembly run is mostly these.
         let (stage, version, code, store) = (self.stage, self.version, &self.code, self.store);
         let keys: Vec<String> = specs
@@ -258,29 +273,45 @@ impl Ctx<'_> {
         let bar = self.bar(todo.len() as u64);
         let abort = AtomicBool::new(false);
         let io_error: Mutex<Option<StageError>> = Mutex::new(None);
-        let computed: Vec<(usize, Result<R, StageError>)> = todo
+        let mut groups: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
+        for &i in &todo {
+            groups.entry(batch[i]).or_default().push(i);
+        }
+        let chunks: Vec<&[usize]> = groups.values().flat_map(|g| g.chunks(max_batch.max(1))).collect();
+        let mut computed: Vec<(usize, Result<R, StageError>)> = chunks
             .par_iter()
-            .map(|&i| {
-                if abort.load(Ordering::Relaxed) {
-                    return (i, Err(StageError::failed("abandoned after a failed cache write")));
-                }
-                let r = f(i).and_then(|r| {
-                    if abort.load(Ordering::Relaxed) {
-                        return Err(StageError::failed("abandoned after a failed cache write"));
-                    }
-                    let v = serde_json::to_value(&r).map_err(StageError::failed)?;
-                    if let Err(e) = self.store.put_case(self.stage, &keys[i], &specs[i].id, v) {
-                        abort.store(true, Ordering::Relaxed);
-                        io_error.lock().expect("io error slot").get_or_insert(StageError::Store(e));
-                        return Err(StageError::failed("cache write failed"));
-                    }
-                    Ok(r)
-                });
-                bar.inc(1);
-                (i, r)
+            .flat_map_iter(|&chunk| {
+                let rs: Vec<Result<R, StageError>> = if abort.load(Ordering::Relaxed) {
+                    chunk.iter().map(|_| Err(StageError::failed("abandoned after a failed cache write"))).collect()
+                } else {
+                    f(chunk)
+                };
+                assert_eq!(rs.len(), chunk.len(), "one result per case of the batch");
+                chunk
+                    .iter()
+                    .zip(rs)
+                    .map(|(&i, r)| {
+                        let r = r.and_then(|r| {
+                            if abort.load(Ordering::Relaxed) {
+                                return Err(StageError::failed("abandoned after a failed cache write"));
+                            }
+                            let v = serde_json::to_value(&r).map_err(StageError::failed)?;
+                            if let Err(e) = self.store.put_case(self.stage, &keys[i], &specs[i].id, v) {
+                                abort.store(true, Ordering::Relaxed);
+                                io_error.lock().expect("io error slot").get_or_insert(StageError::Store(e));
+                                return Err(StageError::failed("cache write failed"));
+                            }
+                            Ok(r)
+                        });
+                        bar.inc(1);
+                        (i, r)
+                    })
+                    .collect::<Vec<_>>()
             })
             .collect();
         bar.finish_and_clear();
+        // The first failure is reported in case order, whatever the batches.
+        computed.sort_by_key(|(i, _)| *i);
         if let Some(e) = io_error.into_inner().expect("io error slot") {
             return Err(e);
         }

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use config::Design;
-use coupled::{check_step, History, ModalBridge};
+use coupled::{check_step, History, ModalBridge, Work};
 use engine::{CaseSpec, Column, Ctx, Output, Stage, StageError, Table};
 use road::measured::Uniform;
 use road::psd::PAPER_W;
@@ -233,13 +233,31 @@ impl Stage for Coupled {
             case_specs.push(CaseSpec::new(id, &key)?);
             profiles.push((spec, seed));
         }
-        let results: Vec<CaseResult> = ctx.cases(&case_specs, |i| {
-            let c = &cases[i];
-            let (spec, seed) = &profiles[i];
-            let profile = study::profile_of(spec, *seed, &case_specs[i].id);
+        // The crossings of one bridge, load case and speed differ only in their roads: they are
+        // computed together, LANES at a time (each gives the bits it gives alone).
+        let batch = batches(&cases);
+        let work = std::sync::Mutex::new(Work::default());
+        let clock = std::time::Instant::now();
+        let results: Vec<CaseResult> = ctx.case_batches(&case_specs, &batch, LANES, |ix| {
+            let c = &cases[ix[0]];
+            let roads: Vec<Profile> = ix
+                .iter()
+                .map(|&i| {
+                    let (spec, seed) = &profiles[i];
+                    study::profile_of(spec, *seed, &case_specs[i].id)
+                })
+                .collect();
             let (mb, _) = &bridges[&(c.bridge, c.load_case)];
-            run_case(&plan.settings, mb, &truck, c, &profile)
+            let (rs, w) = run_cases(&plan.settings, mb, &truck, c, &roads);
+            work.lock().expect("work tally").add(&w);
+            rs
         })?;
+        // Where the time went, for users choosing a design.
+        let work = work.into_inner().expect("work tally");
+        if work.crossings > 0 {
+            let wall = clock.elapsed().as_secs_f64();
+            eprintln!("coupled: {}; {:.0} crossings/s", work.summary(), work.crossings as f64 / wall);
+        }
         // The whole history of one crossing, for figures and users.
         let hi = cases
             .iter()
@@ -273,18 +291,55 @@ pub fn history_table(h: &History) -> Table {
     t
 }
 
+/// How many crossings are integrated together at most: enough to share the mode shapes and
+/// to fill the vector units, few enough that the lanes' state stays in the core's cache.
+pub const LANES: usize = 100;
+
+/// The batch of each cell: the cells of one bridge, load case and speed share everything but
+/// their roads.
+pub fn batches(cells: &[Cell]) -> Vec<u64> {
+    let mut ids: BTreeMap<(u32, u8, u64), u64> = BTreeMap::new();
+    cells
+        .iter()
+        .map(|c| {
+            let n = ids.len() as u64;
+            *ids.entry((c.bridge, c.load_case, c.speed_kmh.to_bits())).or_insert(n)
+        })
+        .collect()
+}
+
+/// The crossings of cell `c`'s bridge, load case and speed on each of `profiles`, computed
+/// together.
+pub fn run_cases(
+    s: &Settings,
+    mb: &ModalBridge,
+    truck: &VehicleModel,
+    c: &Cell,
+    profiles: &[Profile],
+) -> (Vec<Result<CaseResult, StageError>>, Work) {
+    let roads: Vec<&Profile> = profiles.iter().collect();
+    let (rs, work) = study::crossing::run_batch(s, mb, truck, &s.lanes(c.load_case), &roads, c.speed_kmh / 3.6, false);
+    let rs = rs
+        .into_iter()
+        .map(|r| {
+            let r = r.map_err(StageError::failed)?;
+            Ok(CaseResult {
+                rd_m: r.rd_m,
+                rs_m: r.rs_m,
+                rs_modal_m: r.rs_modal_m,
+                min_tyre_force_n: r.min_tyre_force_n,
+                liftoff: r.liftoff,
+                airborne_fraction: r.airborne_fraction,
+                separations: r.separations as u64,
+            })
+        })
+        .collect();
+    (rs, work)
+}
+
 /// One crossing of the study.
 pub fn run_case(s: &Settings, mb: &ModalBridge, truck: &VehicleModel, c: &Cell, profile: &Profile) -> Result<CaseResult, StageError> {
-    let r = study::crossing::run(s, mb, truck, &s.lanes(c.load_case), profile, c.speed_kmh / 3.6, false).map_err(StageError::failed)?;
-    Ok(CaseResult {
-        rd_m: r.rd_m,
-        rs_m: r.rs_m,
-        rs_modal_m: r.rs_modal_m,
-        min_tyre_force_n: r.min_tyre_force_n,
-        liftoff: r.liftoff,
-        airborne_fraction: r.airborne_fraction,
-        separations: r.separations as u64,
-    })
+    run_cases(s, mb, truck, c, std::slice::from_ref(profile)).0.pop().expect("one profile, one result")
 }
 
 fn table(cases: &[Cell], results: &[CaseResult]) -> Table {

@@ -134,23 +134,57 @@ pub fn run(
     speed_m_s: f64,
     record_history: bool,
 ) -> Result<CrossingResult, CrossingError> {
+    run_batch(s, bridge, vehicle, centres, &[profile], speed_m_s, record_history).0.pop().expect("one profile, one result")
+}
+
+/// Runs the crossing of [`run`] on each of `profiles`, computed together (in lockstep, see
+/// `coupled::lanes`); each result is bit for bit the one [`run`] gives alone. Also where the
+/// time went.
+pub fn run_batch(
+    s: &Settings,
+    bridge: &ModalBridge,
+    vehicle: &VehicleModel,
+    centres: &[f64],
+    profiles: &[&Profile],
+    speed_m_s: f64,
+    record_history: bool,
+) -> (Vec<Result<CrossingResult, CrossingError>>, coupled::Work) {
     let f1 = bridge.omega[0] / (2.0 * std::f64::consts::PI);
     let free_s = s.free_vibration_periods / f1;
     let end_m = bridge.span_m + vehicle.length_m() + speed_m_s * free_s;
-    let covered_m = profile.x(profile.elevation_m.len().saturating_sub(1));
-    if end_m > covered_m + 1e-9 {
-        return Err(CrossingError::ProfileTooShort { speed_kmh: speed_m_s * 3.6, end_m, covered_m });
-    }
-    let cr = Crossing {
-        bridge,
-        vehicles: centres.iter().map(|y| (vehicle, *y)).collect(),
-        profile: Some(profile),
-        speed_m_s,
-        approach_m: s.approach_m,
-        free_vibration_s: free_s,
-        dt_s: s.dt_s,
-        static_correction: s.static_correction,
-        record_history,
+    let short = |p: &Profile| {
+        let covered_m = p.x(p.elevation_m.len().saturating_sub(1));
+        (end_m > covered_m + 1e-9).then_some(CrossingError::ProfileTooShort { speed_kmh: speed_m_s * 3.6, end_m, covered_m })
     };
-    coupled::crossing_with(&cr, s.contact).map_err(|e| CrossingError::Coupled(e, s.dt_s))
+    let mut out: Vec<Option<Result<CrossingResult, CrossingError>>> = profiles.iter().map(|p| short(p).map(Err)).collect();
+    let ok: Vec<usize> = (0..profiles.len()).filter(|&i| out[i].is_none()).collect();
+    let mut work = coupled::Work::default();
+    if !ok.is_empty() {
+        let cr = Crossing {
+            bridge,
+            vehicles: centres.iter().map(|y| (vehicle, *y)).collect(),
+            profile: None,
+            speed_m_s,
+            approach_m: s.approach_m,
+            free_vibration_s: free_s,
+            dt_s: s.dt_s,
+            static_correction: s.static_correction,
+            record_history,
+        };
+        let lanes: Vec<Option<&Profile>> = ok.iter().map(|&i| Some(profiles[i])).collect();
+        match coupled::crossing_lanes(&cr, &lanes, s.contact) {
+            Ok((rs, w)) => {
+                work = w;
+                for (&i, r) in ok.iter().zip(rs) {
+                    out[i] = Some(r.map_err(|e| CrossingError::Coupled(e, s.dt_s)));
+                }
+            }
+            Err(e) => {
+                for &i in &ok {
+                    out[i] = Some(Err(CrossingError::Coupled(e.clone(), s.dt_s)));
+                }
+            }
+        }
+    }
+    (out.into_iter().map(|r| r.expect("every profile has a result")).collect(), work)
 }
