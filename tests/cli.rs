@@ -899,3 +899,17 @@ fn the_shipped_sweeps_check() {
         assert!(out.lines().count() >= 20 && out.lines().all(|l| l.starts_with("ok ")), "{sweep}: {out}");
     }
 }
+
+#[test]
+fn bench_coupled_shows_where_the_time_goes_and_refuses_a_batch_of_none() {
+    let d = Dir::new(SMALL);
+    for lanes in ["1", "100"] {
+        let o = d.run(&["bench", "coupled", "--repeat", "1", "--lanes", lanes]);
+        assert_eq!(o.code(), 0, "{}", o.all());
+        assert!(o.stdout().contains(&format!("batches of up to {lanes}")), "{}", o.all());
+        assert!(o.stdout().contains("steps before the bridge at") && o.stdout().contains("with the bridge at"), "{}", o.all());
+    }
+    let o = d.run(&["bench", "coupled", "--lanes", "0"]);
+    assert_eq!(o.code(), 2, "{}", o.all());
+    assert!(o.stderr().contains("--lanes"), "{}", o.all());
+}

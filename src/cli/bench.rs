@@ -71,12 +71,12 @@ pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
 }
 
 /// Times the coupled crossings (no cache) as the coupled stage computes them: batched by bridge,
-/// load case and speed, `LANES` at a time. The sample is the first batch of every (bridge, load
-/// case, speed): for the paper, every crossing. Every crossing of a cell takes the same steps,
+/// load case and speed, `lanes` at a time (the stage's `LANES` by default). The sample is the
+/// first `LANES` crossings of every (bridge, load case, speed): for the paper, every crossing. Every crossing of a cell takes the same steps,
 /// so crossings per second and the cost per step compare with a sample of one replicate per
 /// cell (what this bench timed before the lanes). The crossings are built as the coupled stage
 /// builds them (the study layer), from the same tables.
-pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
+pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize) -> anyhow::Result<()> {
     use rayon::prelude::*;
     let mp = modes_params(plan);
     let (solved, scale) = modes::compute(&mp).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -120,7 +120,7 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     for (i, b) in batch.iter().enumerate() {
         groups.entry(*b).or_default().push(i);
     }
-    let chunks: Vec<Vec<usize>> = groups.values().flat_map(|g| g.chunks(coupled::LANES).map(<[usize]>::to_vec)).collect();
+    let chunks: Vec<Vec<usize>> = groups.values().flat_map(|g| g.chunks(lanes).map(<[usize]>::to_vec)).collect();
     let mut times = Vec::new();
     let mut work = crate::coupled::Work::default();
     for _ in 0..repeat {
@@ -145,10 +145,10 @@ pub fn coupled_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     let all_steps: f64 = all.iter().map(steps_of).sum();
     println!(
-        "coupled: {} crossings (the first batch of every bridge, load case and speed: {} batches of up to {}), {threads} threads, median {t:.3} s over {repeat} runs",
+        "coupled: {} crossings (the first {} of every bridge, load case and speed, in {} batches of up to {lanes}), {threads} threads, median {t:.3} s over {repeat} runs",
         sample.len(),
-        chunks.len(),
-        coupled::LANES
+        coupled::LANES,
+        chunks.len()
     );
     println!(
         "  {:.0} crossings/s; {:.2} us per time step per thread ({:.0} steps in all)",

@@ -83,6 +83,10 @@ pub enum Command {
         /// Repeats per measurement (the median is reported).
         #[arg(long, default_value_t = 5)]
         repeat: usize,
+        /// `coupled`: crossings integrated together, at most (the coupled stage's batch is the
+        /// default; 1 times them one by one). The sample is the same whatever the value.
+        #[arg(long, default_value_t = crate::stage_coupled::LANES as u64, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+        lanes: u64,
     },
     /// Compare the run with the paper's published numbers (runs what is needed first).
     Verify,
@@ -237,11 +241,11 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
             sweep(cli, &store);
             diff::diff(&pipeline, &store, a, b, *max_rows, progress)
         }
-        Command::Bench { what, repeat } => {
+        Command::Bench { what, repeat, lanes } => {
             let plan = load_plan(&cli.config)?;
             match what.as_str() {
                 "modes" => bench::modes_bench(&plan, (*repeat).max(1))?,
-                "coupled" => bench::coupled_bench(&plan, (*repeat).max(1))?,
+                "coupled" => bench::coupled_bench(&plan, (*repeat).max(1), *lanes as usize)?,
                 other => unreachable!("clap admits only the listed benches, not {other}"),
             }
             Ok(0)

@@ -219,6 +219,16 @@ impl<'a> Coupled<'a> {
         self.profiles.len()
     }
 
+    /// The lane count, a constant 1 where the caller knows it (`ONE`).
+    #[inline(always)]
+    fn lanes_of<const ONE: bool>(&self) -> usize {
+        if ONE {
+            1
+        } else {
+            self.profiles.len()
+        }
+    }
+
     /// The state length of one lane.
     pub fn lane_dim(&self) -> usize {
         self.dim1
@@ -260,10 +270,17 @@ impl<'a> Coupled<'a> {
     /// The vehicles' equations with the contact forces; with `modal` = (xi, xi', dxi'/dt) also
     /// the bridge's loading. `y`, `dy`: the vehicles' part of the state (from offset 2 m).
     #[inline(always)]
-    fn vehicles_rhs(&self, t: f64, mut modal: Option<(&[f64], &[f64], &mut [f64])>, rest: &[f64], dveh: &mut [f64], s: &mut Scratch) {
+    fn vehicles_rhs<const ONE: bool>(
+        &self,
+        t: f64,
+        mut modal: Option<(&[f64], &[f64], &mut [f64])>,
+        rest: &[f64],
+        dveh: &mut [f64],
+        s: &mut Scratch,
+    ) {
         let b = self.bridge;
         let m = b.modes();
-        let nl = self.profiles.len();
+        let nl = self.lanes_of::<ONE>();
         let x_front = self.x0 + self.speed * t;
         let mut ci = 0;
         // Taken out of the scratch while the contacts use the rest of it.
@@ -388,8 +405,8 @@ impl<'a> Coupled<'a> {
 
     /// The coupled right-hand side (see [`super::wide`] for how it is compiled).
     #[inline(always)]
-    pub(crate) fn coupled_rhs(&self, t: f64, y: &[f64], dy: &mut [f64], s: &mut Scratch) {
-        let (m, nl) = (self.bridge.modes(), self.lane_count());
+    pub(crate) fn coupled_rhs<const ONE: bool>(&self, t: f64, y: &[f64], dy: &mut [f64], s: &mut Scratch) {
+        let (m, nl) = (self.bridge.modes(), self.lanes_of::<ONE>());
         let (modal, rest) = y.split_at(2 * m * nl);
         let (xi, xid) = modal.split_at(m * nl);
         let (dmodal, dveh) = dy.split_at_mut(2 * m * nl);
@@ -402,13 +419,13 @@ impl<'a> Coupled<'a> {
                 dxid[j] = -c * xid[j] - k * xi[j];
             }
         }
-        self.vehicles_rhs(t, Some((xi, xid, dxid)), rest, dveh, s);
+        self.vehicles_rhs::<ONE>(t, Some((xi, xid, dxid)), rest, dveh, s);
     }
 
     /// The vehicles alone (the bridge at rest, not in the state).
     #[inline(always)]
-    pub(crate) fn alone_rhs(&self, t: f64, y: &[f64], dy: &mut [f64], s: &mut Scratch) {
-        self.vehicles_rhs(t, None, y, dy, s);
+    pub(crate) fn alone_rhs<const ONE: bool>(&self, t: f64, y: &[f64], dy: &mut [f64], s: &mut Scratch) {
+        self.vehicles_rhs::<ONE>(t, None, y, dy, s);
     }
 }
 
@@ -428,10 +445,12 @@ impl pulp::WithSimd for Rhs<'_, '_> {
     type Output = ();
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _: S) {
-        if self.alone {
-            self.sys.alone_rhs(self.t, self.y, self.dy, self.s)
-        } else {
-            self.sys.coupled_rhs(self.t, self.y, self.dy, self.s)
+        // One lane is compiled apart: its lane loops are then no loops at all.
+        match (self.alone, self.sys.lane_count() == 1) {
+            (true, true) => self.sys.alone_rhs::<true>(self.t, self.y, self.dy, self.s),
+            (true, false) => self.sys.alone_rhs::<false>(self.t, self.y, self.dy, self.s),
+            (false, true) => self.sys.coupled_rhs::<true>(self.t, self.y, self.dy, self.s),
+            (false, false) => self.sys.coupled_rhs::<false>(self.t, self.y, self.dy, self.s),
         }
     }
 }

@@ -96,14 +96,14 @@ fn the_wide_build_of_the_equations_gives_the_baseline_build_s_bits() {
     // With the front axle 10.4 m onto the bridge: wheels on and off it.
     let (mut d1, mut d2) = (vec![0.0; sys.dim()], vec![0.0; sys.dim()]);
     sys.rhs(0.83, &y, &mut d1, &mut s1);
-    sys.coupled_rhs(0.83, &y, &mut d2, &mut s2);
+    sys.coupled_rhs::<false>(0.83, &y, &mut d2, &mut s2);
     assert_eq!(bits(&d1), bits(&d2));
     assert_eq!((bits(&s1.p), bits(&s1.lin)), (bits(&s2.p), bits(&s2.lin)));
     let alone = Alone(&sys);
     let ya = &y[..alone.dim()];
     let (mut a1, mut a2) = (vec![0.0; alone.dim()], vec![0.0; alone.dim()]);
     alone.rhs(0.1, ya, &mut a1, &mut s1);
-    sys.alone_rhs(0.1, ya, &mut a2, &mut s2);
+    sys.alone_rhs::<false>(0.1, ya, &mut a2, &mut s2);
     assert_eq!(bits(&a1), bits(&a2));
     // Where the processor has AVX2 the dispatched copy is the wide one (else both are the
     // baseline and this test compares a build with itself).

@@ -70,12 +70,31 @@ pub fn evaluate(spec: &ProfileSpec, theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let b: Vec<Complex64> = (0..n).map(|k| polar(psd.amplitude(k), theta[k] + 2.0 * PI * k as f64 * dn * spec.x0_m)).collect();
     let db: Vec<Complex64> = (0..n).map(|k| b[k] * Complex64::new(0.0, 2.0 * PI * psd.n_k(k))).collect();
     let sums = chirp_z(&[b, db], dn * spec.spacing_m, j);
-    let carrier: Vec<Complex64> = (0..j).map(|jj| polar(1.0, 2.0 * PI * a * (spec.x0_m + jj as f64 * spec.spacing_m))).collect();
-    let elevation = (0..j).map(|jj| (carrier[jj] * sums[0][jj]).re).collect();
-    // d/dX of e^{i 2 pi a X} sum_k b_k e^{i 2 pi k dn X}: the carrier's i 2 pi a is folded into
-    // n_k = a + k dn, so the slope is Re[carrier * sum_k b_k i 2 pi n_k W^{kj}].
-    let slope = (0..j).map(|jj| (carrier[jj] * sums[1][jj]).re).collect();
-    (elevation, slope)
+    with_carrier(a, spec.x0_m, spec.spacing_m, j, |carrier| {
+        let elevation = (0..j).map(|jj| (carrier[jj] * sums[0][jj]).re).collect();
+        // d/dX of e^{i 2 pi a X} sum_k b_k e^{i 2 pi k dn X}: the carrier's i 2 pi a is folded
+        // into n_k = a + k dn, so the slope is Re[carrier * sum_k b_k i 2 pi n_k W^{kj}].
+        let slope = (0..j).map(|jj| (carrier[jj] * sums[1][jj]).re).collect();
+        (elevation, slope)
+    })
+}
+
+/// Runs `job` with the carrier e^{i 2 pi a X_j} on the grid X_j = x0 + j dx, j < m: the same
+/// for every profile of one band and grid, so each thread keeps it (as [`with_chirp`]).
+fn with_carrier<T>(a: f64, x0: f64, dx: f64, m: usize, job: impl FnOnce(&[Complex64]) -> T) -> T {
+    thread_local! {
+        static CARRIERS: RefCell<HashMap<(u64, u64, u64, usize), Vec<Complex64>>> = RefCell::new(HashMap::new());
+    }
+    CARRIERS.with(|cell| {
+        let mut cache = cell.borrow_mut();
+        if cache.len() >= 32 {
+            cache.clear();
+        }
+        let c = cache
+            .entry((a.to_bits(), x0.to_bits(), dx.to_bits(), m))
+            .or_insert_with(|| (0..m).map(|jj| polar(1.0, 2.0 * PI * a * (x0 + jj as f64 * dx))).collect());
+        job(c)
+    })
 }
 
 /// y_j = sum_k x_k W^{kj} for j < m, W = e^{i 2 pi f}, for each input sequence.
