@@ -115,12 +115,8 @@ pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize) -> anyhow::Result
     };
     let steps: f64 = sample.iter().map(steps_of).sum();
     // Batched as the coupled stage batches them: the cells of one bridge, load case and speed.
-    let batch = coupled::batches(&sample);
-    let mut groups: std::collections::BTreeMap<u64, Vec<usize>> = Default::default();
-    for (i, b) in batch.iter().enumerate() {
-        groups.entry(*b).or_default().push(i);
-    }
-    let chunks: Vec<Vec<usize>> = groups.values().flat_map(|g| g.chunks(lanes).map(<[usize]>::to_vec)).collect();
+    let all_ix: Vec<usize> = (0..sample.len()).collect();
+    let chunks = crate::engine::batches_of(&coupled::batches(&sample), &all_ix, lanes);
     let mut times = Vec::new();
     let mut work = crate::coupled::Work::default();
     for _ in 0..repeat {

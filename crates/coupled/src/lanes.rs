@@ -102,105 +102,6 @@ impl LaneStepper {
         super::wide::arch().dispatch(Step { st: self, sys, singles, t, dt, t_next, y, s, s1, logs })
     }
 
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn step_body<S: Contacts, T: Contacts>(
-        &mut self,
-        sys: &S,
-        singles: &[T],
-        t: f64,
-        dt: f64,
-        t_next: f64,
-        y: &mut [f64],
-        s: &mut Scratch,
-        s1: &mut Scratch,
-        logs: &mut [ContactLog],
-    ) {
-        if self.law == ContactLaw::Linear {
-            self.rk.step(sys, t, dt, y, s);
-            return;
-        }
-        let nl = self.lanes;
-        let n = y.len();
-        let d1 = n / nl;
-        let nc = self.p1.len() / nl;
-        let tol = sys.tolerance();
-        let h = dt;
-        // k1: the end of the last step where it is cached (the same numbers), else evaluated.
-        // (f1, p1 and lin1 are written again below, so they may take the old buffers.)
-        if self.cached.iter().all(|c| *c) {
-            std::mem::swap(&mut self.k[0], &mut self.f1);
-            std::mem::swap(&mut s.p, &mut self.p1);
-            std::mem::swap(&mut s.lin, &mut self.lin1);
-        } else {
-            sys.rhs(t, y, &mut self.k[0], s);
-            for l in (0..nl).filter(|&l| self.cached[l]) {
-                for k in 0..d1 {
-                    self.k[0][k * nl + l] = self.f1[k * nl + l];
-                }
-                for c in 0..nc {
-                    s.p[c * nl + l] = self.p1[c * nl + l];
-                    s.lin[c * nl + l] = self.lin1[c * nl + l];
-                }
-            }
-        }
-        s.p_start.copy_from_slice(&s.p);
-        for l in 0..nl {
-            self.any_airborne[l] = (0..nc).any(|c| s.airborne[c * nl + l]);
-        }
-        // The trial step of `Stepper::trial`, all lanes at once, from y0 = y (a lane's entries of
-        // y change only when its step is done).
-        // (Slices, not the vectors: the loops then vectorise.)
-        let [k1, k2, k3, k4] = &mut self.k;
-        let (k1, k2, k3, k4) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n]);
-        let (tmp, y0, y1) = (&mut self.tmp[..n], &y[..n], &mut self.y1[..n]);
-        for ((v, a), k) in tmp.iter_mut().zip(y0).zip(k1.iter()) {
-            *v = a + 0.5 * h * k;
-        }
-        sys.rhs(t + 0.5 * h, tmp, k2, s);
-        Self::check(s, tol, &mut self.stages, true);
-        for ((v, a), k) in tmp.iter_mut().zip(y0).zip(k2.iter()) {
-            *v = a + 0.5 * h * k;
-        }
-        sys.rhs(t + 0.5 * h, tmp, k3, s);
-        Self::check(s, tol, &mut self.stages, false);
-        for ((v, a), k) in tmp.iter_mut().zip(y0).zip(k3.iter()) {
-            *v = a + h * k;
-        }
-        sys.rhs(t + h, tmp, k4, s);
-        Self::check(s, tol, &mut self.stages, false);
-        for (i, v) in y1.iter_mut().enumerate() {
-            *v = y0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        sys.rhs(t_next, y1, &mut self.f1, s);
-        Self::check(s, tol, &mut self.end, true);
-        // The forces at the end are the next step's; the scratch's copies are not read again
-        // before the next evaluation.
-        std::mem::swap(&mut s.p, &mut self.p1);
-        std::mem::swap(&mut s.lin, &mut self.lin1);
-        if (0..nl).all(|l| self.dead[l] || (self.stages[l] && self.end[l])) {
-            y.copy_from_slice(&self.y1);
-            self.cached.fill(true);
-            for l in (0..nl).filter(|&l| self.any_airborne[l]) {
-                logs[l].airborne_s += logs[l].overlap(t, t_next);
-            }
-            return;
-        }
-        for l in 0..nl {
-            if self.dead[l] || (self.stages[l] && self.end[l]) {
-                for k in 0..d1 {
-                    y[k * nl + l] = self.y1[k * nl + l];
-                }
-                self.cached[l] = true;
-                if self.any_airborne[l] {
-                    logs[l].airborne_s += logs[l].overlap(t, t_next);
-                }
-            } else {
-                self.alone(l, &singles[l], t, dt, t_next, y, s, s1, &mut logs[l]);
-            }
-        }
-    }
-
     /// Lane l's step taken again by the single-lane stepper, from the step's start.
     #[allow(clippy::too_many_arguments)]
     fn alone<T: Contacts>(
@@ -259,8 +160,92 @@ struct Step<'r, S, T> {
 
 impl<S: Contacts, T: Contacts> pulp::WithSimd for Step<'_, S, T> {
     type Output = ();
+    /// The step itself ([`LaneStepper::step`]), compiled into each dispatched copy.
     #[inline(always)]
     fn with_simd<V: pulp::Simd>(self, _: V) {
-        self.st.step_body(self.sys, self.singles, self.t, self.dt, self.t_next, self.y, self.s, self.s1, self.logs)
+        let Step { st, sys, singles, t, dt, t_next, y, s, s1, logs } = self;
+        if st.law == ContactLaw::Linear {
+            st.rk.step(sys, t, dt, y, s);
+            return;
+        }
+        let nl = st.lanes;
+        let n = y.len();
+        let d1 = n / nl;
+        let nc = st.p1.len() / nl;
+        let tol = sys.tolerance();
+        let h = dt;
+        // k1: the end of the last step where it is cached (the same numbers), else evaluated.
+        // (f1, p1 and lin1 are written again below, so they may take the old buffers.)
+        if st.cached.iter().all(|c| *c) {
+            std::mem::swap(&mut st.k[0], &mut st.f1);
+            std::mem::swap(&mut s.p, &mut st.p1);
+            std::mem::swap(&mut s.lin, &mut st.lin1);
+        } else {
+            sys.rhs(t, y, &mut st.k[0], s);
+            for l in (0..nl).filter(|&l| st.cached[l]) {
+                for k in 0..d1 {
+                    st.k[0][k * nl + l] = st.f1[k * nl + l];
+                }
+                for c in 0..nc {
+                    s.p[c * nl + l] = st.p1[c * nl + l];
+                    s.lin[c * nl + l] = st.lin1[c * nl + l];
+                }
+            }
+        }
+        s.p_start.copy_from_slice(&s.p);
+        for l in 0..nl {
+            st.any_airborne[l] = (0..nc).any(|c| s.airborne[c * nl + l]);
+        }
+        // The trial step of `Stepper::trial`, all lanes at once, from y0 = y (a lane's entries of
+        // y change only when its step is done).
+        // (Slices, not the vectors: the loops then vectorise.)
+        let [k1, k2, k3, k4] = &mut st.k;
+        let (k1, k2, k3, k4) = (&mut k1[..n], &mut k2[..n], &mut k3[..n], &mut k4[..n]);
+        let (tmp, y0, y1) = (&mut st.tmp[..n], &y[..n], &mut st.y1[..n]);
+        for ((v, a), k) in tmp.iter_mut().zip(y0).zip(k1.iter()) {
+            *v = a + 0.5 * h * k;
+        }
+        sys.rhs(t + 0.5 * h, tmp, k2, s);
+        LaneStepper::check(s, tol, &mut st.stages, true);
+        for ((v, a), k) in tmp.iter_mut().zip(y0).zip(k2.iter()) {
+            *v = a + 0.5 * h * k;
+        }
+        sys.rhs(t + 0.5 * h, tmp, k3, s);
+        LaneStepper::check(s, tol, &mut st.stages, false);
+        for ((v, a), k) in tmp.iter_mut().zip(y0).zip(k3.iter()) {
+            *v = a + h * k;
+        }
+        sys.rhs(t + h, tmp, k4, s);
+        LaneStepper::check(s, tol, &mut st.stages, false);
+        for (i, v) in y1.iter_mut().enumerate() {
+            *v = y0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        sys.rhs(t_next, y1, &mut st.f1, s);
+        LaneStepper::check(s, tol, &mut st.end, true);
+        // The forces at the end are the next step's; the scratch's copies are not read again
+        // before the next evaluation.
+        std::mem::swap(&mut s.p, &mut st.p1);
+        std::mem::swap(&mut s.lin, &mut st.lin1);
+        if (0..nl).all(|l| st.dead[l] || (st.stages[l] && st.end[l])) {
+            y.copy_from_slice(&st.y1);
+            st.cached.fill(true);
+            for l in (0..nl).filter(|&l| st.any_airborne[l]) {
+                logs[l].airborne_s += logs[l].overlap(t, t_next);
+            }
+            return;
+        }
+        for l in 0..nl {
+            if st.dead[l] || (st.stages[l] && st.end[l]) {
+                for k in 0..d1 {
+                    y[k * nl + l] = st.y1[k * nl + l];
+                }
+                st.cached[l] = true;
+                if st.any_airborne[l] {
+                    logs[l].airborne_s += logs[l].overlap(t, t_next);
+                }
+            } else {
+                st.alone(l, &singles[l], t, dt, t_next, y, s, s1, &mut logs[l]);
+            }
+        }
     }
 }

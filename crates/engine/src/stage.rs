@@ -163,6 +163,16 @@ impl CaseSpec {
     }
 }
 
+/// The batches [`Ctx::case_batches`] forms of `cases`: those of one `batch` id together, in
+/// case order, at most `max` to a batch.
+pub fn batches_of(batch: &[u64], cases: &[usize], max: usize) -> Vec<Vec<usize>> {
+    let mut groups: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
+    for &i in cases {
+        groups.entry(batch[i]).or_default().push(i);
+    }
+    groups.values().flat_map(|g| g.chunks(max.max(1)).map(<[usize]>::to_vec)).collect()
+}
+
 /// What a running stage can reach: its inputs and the case cache. Not the plan: the stage's
 /// parameters come to `run` as its typed slice.
 pub struct Ctx<'a> {
@@ -273,14 +283,10 @@ impl Ctx<'_> {
         let bar = self.bar(todo.len() as u64);
         let abort = AtomicBool::new(false);
         let io_error: Mutex<Option<StageError>> = Mutex::new(None);
-        let mut groups: BTreeMap<u64, Vec<usize>> = BTreeMap::new();
-        for &i in &todo {
-            groups.entry(batch[i]).or_default().push(i);
-        }
-        let chunks: Vec<&[usize]> = groups.values().flat_map(|g| g.chunks(max_batch.max(1))).collect();
+        let chunks = batches_of(batch, &todo, max_batch);
         let mut computed: Vec<(usize, Result<R, StageError>)> = chunks
             .par_iter()
-            .flat_map_iter(|&chunk| {
+            .flat_map_iter(|chunk| {
                 let rs: Vec<Result<R, StageError>> = if abort.load(Ordering::Relaxed) {
                     chunk.iter().map(|_| Err(StageError::failed("abandoned after a failed cache write"))).collect()
                 } else {
