@@ -18,6 +18,7 @@
 pub mod cli;
 pub mod fingerprints;
 pub mod plot;
+pub mod site;
 pub mod stages;
 
 pub use ::bridge;

@@ -381,7 +381,8 @@ fn sweep(cli: &Cli, store: &Store) {
 /// Reports (on stderr) every published file that is not the one `manifest.json` records;
 /// true if the set is mixed.
 fn mixed(cli: &Cli) -> bool {
-    let bad = destinations(cli).check();
+    let mut bad = destinations(cli).check();
+    bad.extend(crate::site::check(&cli.results_dir));
     for b in &bad {
         eprintln!("warning: {b}");
     }
@@ -393,6 +394,8 @@ fn mixed(cli: &Cli) -> bool {
 
 fn publish(cli: &Cli, reports: &[Report]) -> anyhow::Result<()> {
     // The error's text already holds its source: flatten it so the chain is not printed twice.
-    destinations(cli).publish(reports).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let d = destinations(cli);
+    d.publish(reports).map_err(|e| anyhow::anyhow!("{e}"))?;
+    crate::site::write(&d.results, &d.figures)?;
     Ok(())
 }

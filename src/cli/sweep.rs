@@ -432,6 +432,10 @@ pub fn sweep(
     let title = title.unwrap_or_else(|| "Sensitivity of the paper's conclusions".into());
     write(md_path.clone(), format!("# {title}\n\n{md}").as_bytes())?;
     println!("wrote {}, {}, {}", parquet.display(), png_path.display(), md_path.display());
+    // The run's page embeds the study: it is written anew with it.
+    if let Some(p) = crate::site::write(results, figures)? {
+        println!("wrote {}", p.display());
+    }
     Ok(if skipped.is_empty() { 0 } else { 1 })
 }
 

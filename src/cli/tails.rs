@@ -218,6 +218,8 @@ pub fn tails(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan, results: &Pa
         write(results.join("tails").join(format!("{name}.toml")), case_file(&rows[i]).as_bytes())?;
     }
     write(results.join("TAILS.md"), report(&rows, &ext).as_bytes())?;
+    // The run's page embeds the study: it is written anew with it.
+    crate::site::write(results, figures)?;
     println!("wrote {}, {}, {}", results.join("tails.parquet").display(), figures.join("tails.png").display(), results.join("TAILS.md").display());
     Ok(0)
 }

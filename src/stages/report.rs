@@ -442,6 +442,92 @@ impl Stage for Report {
     }
 }
 
+/// ", verdict" of the check named `name`, for a cell of the paper's tables ("" if none).
+fn verdict_of(cs: &[Check], name: &str) -> String {
+    cs.iter().find(|c| c.name == name).map_or(String::new(), |c| format!(", {}", c.verdict))
+}
+
+/// The figures that draw a check's numbers and the tables that keep them, from the place of the
+/// paper it cites (`source`): the figures it names, Tables 3 and 4 with Figs. 8 and 11 (their
+/// histograms and fits), Table 1 with the mode shapes; `bootstrap.parquet` for every interval.
+pub fn origin(c: &Check) -> (Vec<&'static str>, Vec<&'static str>) {
+    let s = c.source.as_str();
+    let mut numbers: Vec<u32> = Vec::new();
+    for (i, _) in s.match_indices("Fig") {
+        let rest = &s[i..];
+        let end = [", p.", ";", ")"].iter().filter_map(|t| rest.find(t)).min().unwrap_or(rest.len());
+        numbers.extend(rest[..end].split(|ch: char| !ch.is_ascii_digit()).filter_map(|d| d.parse::<u32>().ok()));
+    }
+    if s.starts_with("Table 3") {
+        numbers.push(8);
+    }
+    if s.starts_with("Table 4") {
+        numbers.push(11);
+    }
+    if s.starts_with("Section 5.1, p. 25") {
+        numbers.extend([8, 11]);
+    }
+    let mut figures: Vec<&'static str> = Vec::new();
+    for n in numbers {
+        let stem = format!("fig{n:02}");
+        if let Some((f, _)) = FIGURES.iter().find(|(f, _)| f.starts_with(&stem)) {
+            if !figures.contains(f) {
+                figures.push(f);
+            }
+        }
+    }
+    if s.starts_with("Table 1") {
+        figures.push("mode_shapes.png");
+    }
+    let table = if s.starts_with("Table 1") {
+        "modes_f1.parquet"
+    } else if s.contains("Figs. 6 and 9") {
+        "static.parquet"
+    } else if s.starts_with("Table 3") || s.starts_with("Table 4") || s.starts_with("Section 5.1, p. 25") {
+        "chi_square.parquet"
+    } else if s.starts_with("Table 5") {
+        "confidence.parquet"
+    } else if s.starts_with("Table 6") {
+        "exceedance.parquet"
+    } else if s.starts_with("Section 6, p. 27 (passes") {
+        "gumbel_fits.parquet"
+    } else {
+        "im_means.parquet"
+    };
+    let mut files = vec![table];
+    if c.lo < c.hi {
+        files.push("bootstrap.parquet");
+    }
+    (figures, files)
+}
+
+/// "Fig. 8" for fig08_..., the file's stem in words otherwise.
+fn figure_label(file: &str) -> String {
+    match file.strip_prefix("fig").and_then(|r| r.get(..2)).and_then(|d| d.parse::<u32>().ok()) {
+        Some(n) => format!("Fig. {n}"),
+        None => file.trim_end_matches(".png").replace('_', " "),
+    }
+}
+
+/// The section "Provenance": what this report was computed from, so that a reader can tell two
+/// runs apart and name the code that made one.
+fn provenance(w: &mut String, plan: &Plan) {
+    let config = serde_json::to_vec(plan).map(|b| crate::engine::key::content_hash(&b)).unwrap_or_default();
+    let prints = crate::fingerprints::all();
+    let code = prints.get(env!("CARGO_PKG_NAME"));
+    let compiler = code.and_then(|c| c.sources.get("compiler")).and_then(|v| v.lines().next()).unwrap_or("-");
+    let _ = writeln!(w, "## Provenance\n\n| what | value |\n|---|---|");
+    let _ = writeln!(w, "| configuration hash (blake3 of the checked configuration, every default filled in) | `{config}` |");
+    let _ = writeln!(
+        w,
+        "| code fingerprint (every source file of the program, the Cargo.lock entry of every crate it links, the compiler, the build settings) | `{}` |",
+        code.map_or("-", |c| c.hash.as_str())
+    );
+    let _ = writeln!(w, "| repro version | {} |", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(w, "| compiler | {compiler} |");
+    let _ = writeln!(w, "| seed (`seed`, master of every ChaCha stream) | {} |\n", plan.seed);
+}
+
 /// Counts of a kind's verdicts, in the order given.
 pub fn tally(cs: &[Check], kind: &str, verdicts: &[&str]) -> Vec<usize> {
     verdicts.iter().map(|v| cs.iter().filter(|c| c.kind == kind && c.verdict == *v).count()).collect()
@@ -532,6 +618,7 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
     let (chi_share, chi_n) = boot.median_share_below(&["chi2", "chi2_group"], None);
     let (ext_share, _) = boot.median_share_below(&["chi2", "chi2_group"], Some("extreme-i"));
     let _ = writeln!(w, "Why: a resample draws each case's replicates with replacement, so it has ties, and ties pile values into the same histogram intervals: a goodness-of-fit statistic grows with them. Over the {chi_n} chi-square statistics the median share of resamples below the estimate is {chi_share:.2} ({ext_share:.2} for Extreme-I), where an unbiased bootstrap gives 0.5; the bias correction moves each chi-square interval down accordingly, and where fewer than {:.0} % of the resamples are below the estimate it would end the interval there. A share of resampled cases whose mean has a COV below 10 % is biased the same way (a resample's variance has expectation (n - 1)/n of the sample's, so its COVs are smaller).\n", (1.0 - plan.statistics.bootstrap_level) * 50.0);
+    provenance(w, plan);
     departures(w, cs, chi);
     let _ = writeln!(w, "Intervals: bootstrap over the replicates ({} resamples; within every case (bridge, load case, speed, class) its {} replicates are drawn with replacement, seeded from the master seed), central {level:.0} %: `results/bootstrap.parquet` holds every chi-square statistic, confidence level, exceedance count and case mean with its interval. No reproduction check is `required` (`repro verify` fails only on a formula check): each depends on choices the paper leaves open, the road-class reading first (see *What was fitted*).\n", boot.resamples, plan.design.replicates);
     let _ = writeln!(w, "## Table 1: fundamental frequencies\n\n| bridge | paper (Hz) | model, uncalibrated (Hz) | stiffness scale | calibrated (Hz) |\n|---|---|---|---|---|");
@@ -558,7 +645,12 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
                 .iter()
                 .map(|c| {
                     let ours = boot.get("chi2", &main, lc, c, dist).map(|(v, lo, hi)| with_interval(v, lo, hi));
-                    format!("{:.2} / {}", row[*c], ours.unwrap_or_else(|| "-".into()))
+                    format!(
+                        "{:.2} / {}{}",
+                        row[*c],
+                        ours.unwrap_or_else(|| "-".into()),
+                        verdict_of(cs, &format!("chi-square, {dist}, load case {lc}, {c}"))
+                    )
                 })
                 .collect();
             let _ = writeln!(w, "| {dist} | {} |", cells.join(" | "));
@@ -573,7 +665,7 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
                 .iter()
                 .map(|c| {
                     cs.iter().find(|k| k.name == format!("chi-square, extreme-i, bridges {name}, load case {lc}, {c}")).map_or("-".into(), |k| {
-                        format!("{} ({})", with_interval(k.ours, k.lo, k.hi), if k.ours < k.paper { "passes" } else { "fails" })
+                        format!("{} ({}), {}", with_interval(k.ours, k.lo, k.hi), if k.ours < k.paper { "passes" } else { "fails" }, k.verdict)
                     })
                 })
                 .collect();
@@ -590,10 +682,11 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
                     .get("confidence", group, 0, c, "extreme-i")
                     .map_or(String::new(), |(_, lo, hi)| format!(" [{:.1}, {:.1}]", lo * 100.0, hi * 100.0));
                 format!(
-                    "{:.2}: {:.1} % / {}{iv}",
+                    "{:.2}: {:.1} % / {}{iv}{}",
                     published().table5[pk][*c],
                     published().table5[ck][*c] * 100.0,
-                    ours.map_or("-".into(), |v| format!("{:.1} %", v * 100.0))
+                    ours.map_or("-".into(), |v| format!("{:.1} %", v * 100.0)),
+                    verdict_of(cs, &format!("confidence of the proposed IM, bridges {group}, {c}"))
                 )
             })
             .collect();
@@ -656,12 +749,15 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
     ] {
         let _ = writeln!(
             w,
-            "\n## {title}\n\n{what}.\n\n| check | source | paper | ours [interval] | distance | rule | verdict |\n|---|---|---|---|---|---|---|"
+            "\n## {title}\n\n{what}; row: the check's row of `verification.parquet`; figure and data: where its numbers are drawn and kept.\n\n| row | check | source | paper | ours [interval] | distance | rule | verdict | figure and data |\n|---|---|---|---|---|---|---|---|---|"
         );
-        for c in cs.iter().filter(|c| c.kind == kind) {
+        for (row, c) in cs.iter().enumerate().filter(|(_, c)| c.kind == kind) {
+            let (figures, files) = origin(c);
+            let mut at: Vec<String> = figures.iter().map(|f| format!("[{}](../figures/{f})", figure_label(f))).collect();
+            at.extend(files.iter().map(|f| format!("`{f}`")));
             let _ = writeln!(
                 w,
-                "| {} | {} | {:.4} | {} | {} {} | {} | {} |",
+                "| {row} | {} | {} | {:.4} | {} | {} {} | {} | {} | {} |",
                 c.name,
                 c.source,
                 c.paper,
@@ -669,7 +765,8 @@ fn markdown(plan: &Plan, cs: &[Check], f1: &Table, conf: &Table, chi: &Table, bo
                 signed(c.distance),
                 c.unit,
                 c.rule,
-                c.verdict
+                c.verdict,
+                at.join(", ")
             );
         }
     }
