@@ -188,6 +188,23 @@ fn run_all_completes_and_a_second_run_is_fresh() {
     let first: serde_json::Value = serde_json::from_str(log.lines().next().unwrap()).unwrap();
     assert!(first["unix_time_s"].as_u64().unwrap() > 1_700_000_000 && first["files"].as_array().unwrap().len() > 10, "{first}");
     assert!(first.get("git_commit").is_some() && first.get("host").is_some(), "{first}");
+    // The page of the run, made after the publish from the published files: the report in it,
+    // and the manifest it was made from recorded, so status tells a stale page.
+    let page = String::from_utf8(d.read("results/index.html")).unwrap();
+    assert!(page.contains("<meta name=\"repro-source\" content=\"manifest.json=") && page.contains("id=\"check-0\""), "{page}");
+    assert!(page.contains("the reliability index of the proposed IM") && !page.contains("<script"), "the report, and no script");
+    assert_eq!(d.run(&["status"]).code(), 0);
+    // A study written beside the run after the page: the page is stale until a run writes it anew.
+    d.write("results/SENSITIVITY.md", "# Sensitivity of the paper's conclusions\n\nA study written later.\n");
+    let o = d.run(&["status"]);
+    assert!(o.code() == 1 && o.stderr().contains("index.html: made before SENSITIVITY.md was written"), "{}", o.all());
+    assert_eq!(d.run(&["run", "all"]).code(), 0);
+    assert_eq!(d.run(&["status"]).code(), 0);
+    let page = String::from_utf8(d.read("results/index.html")).unwrap();
+    assert!(page.contains("A study written later.") && page.contains("href=\"#sensitivity\""), "the study in the page");
+    d.write("results/SENSITIVITY.md", "# Sensitivity\n\nchanged\n");
+    let o = d.run(&["status"]);
+    assert!(o.code() == 1 && o.stderr().contains("made from another SENSITIVITY.md"), "{}", o.all());
 }
 
 #[test]

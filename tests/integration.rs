@@ -4,6 +4,7 @@
 
 mod common;
 
+mod browser;
 mod calculix;
 mod cli;
 mod config_props;

@@ -1,6 +1,7 @@
 //! The harness the integration tests share: the real `repro` binary in a temporary directory.
 #![allow(dead_code)] // each test binary uses its own part of it
 
+pub mod cdp;
 pub mod inspect;
 pub mod studies;
 
