@@ -691,8 +691,8 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
     let want = [
         ("fig06_static_lc1.png", (900, 520)),
         ("fig07_im_speed_lc1.png", (1120, 380)),
-        ("fig08_histograms_lc1.png", (1120, 380)),
-        ("fig12_im_parameters.png", (1680, 420)),
+        ("fig08_histograms_lc1.png", (1680, 380)),
+        ("fig12_im_parameters.png", (1680, 840)),
         ("mode_shapes.png", (1280, 660)),
         ("profiles_sample.png", (1000, 450)),
         ("crossing_sample.png", (1000, 450)),
@@ -706,7 +706,14 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
         // The SVG beside it, from the same drawing, byte-stable, its text as outlines.
         let svg = f.replace(".png", ".svg");
         let text = String::from_utf8(a.read(&format!("figures/{svg}"))).unwrap();
-        assert!(text.starts_with("<svg") && text.contains(&format!("width=\"{}\"", size.0)), "{svg}");
+        // Its print width in millimetres, and its smallest text at least 6 pt there.
+        let stem = f.split('_').next().unwrap();
+        let stem = repro::stages::figures::GRID.iter().map(|g| g.0).find(|g| !g.is_empty() && f.starts_with(g)).unwrap_or(stem);
+        let (_, _, print) = repro::stages::figures::grid(stem);
+        assert!(text.starts_with(&format!("<svg width=\"{}mm\" height=\"", print.mm())), "{svg}: {}", &text[..80]);
+        let view: f64 = text.split("viewBox=\"0 0 ").nth(1).and_then(|r| r.split(' ').next()).and_then(|w| w.parse().ok()).unwrap();
+        let smallest_mm = repro::plot::SMALLEST_FONT * print.mm() / view;
+        assert!(smallest_mm >= repro::plot::SMALLEST_PRINTED_MM - 1e-9, "{svg}: its smallest text prints at {smallest_mm:.2} mm");
         assert!(!text.contains("<text"), "{svg}: text left as text depends on the reader's fonts");
         assert_eq!(a.read(&format!("figures/{svg}")), b.read(&format!("figures/{svg}")), "{svg} differs between runs");
     }
@@ -724,18 +731,20 @@ fn no_legend_covers_data_in_any_figure() {
     let p = Params::of(&plan);
     let t = |f: &str| repro::engine::Table::from_parquet(&d.read(&format!("results/{f}.parquet"))).unwrap();
     let (stat, means, ims, chi, rel) = (t("static"), t("im_means"), t("impact_factors"), t("chi_square"), t("reliability"));
-    let figures: Vec<(&str, Vec<repro::plot::Chart>, usize, (u32, u32))> = vec![
-        ("fig06", vec![fig_static(&stat, 1, &[1], p.response).unwrap()], 1, (900, 520)),
-        ("fig07", fig_im_speed(&p, &means, 1).unwrap(), 3, (560, 380)),
-        ("fig08", fig_histograms(&p, &ims, &chi, 1).unwrap(), 3, (560, 380)),
-        ("fig12", fig_parameters(&p, &ims).unwrap(), 3, (560, 420)),
-        ("reliability", fig_reliability(&p, &rel, 3.5).unwrap(), 2, (620, 430)),
-        ("profiles", vec![fig_profiles(&t("profiles_sample")).unwrap()], 1, (1000, 450)),
-        ("crossing", vec![fig_crossing(&t("crossing_sample"), "b1-lc1-v30-good-r1").unwrap()], 1, (1000, 450)),
+    let boot = t("bootstrap");
+    let figures: Vec<(&str, Vec<repro::plot::Chart>)> = vec![
+        ("fig06", vec![fig_static(&stat, 1, &[1], p.response).unwrap()]),
+        ("fig07", fig_im_speed(&p, &means, 1).unwrap()),
+        ("fig08", fig_histograms(&p, &ims, &chi, 1).unwrap()),
+        ("fig12", fig_parameters(&p, &boot).unwrap()),
+        ("reliability", fig_reliability(&p, &rel, 3.5).unwrap()),
+        ("profiles_", vec![fig_profiles(&t("profiles_sample")).unwrap()]),
+        ("crossing_", vec![fig_crossing(&t("crossing_sample"), "b1-lc1-v30-good-r1").unwrap()]),
     ];
     let mut legends = 0;
-    for (name, charts, cols, cell) in figures {
-        for l in repro::plot::layouts(&charts, cols, cell).unwrap() {
+    for (name, charts) in &figures {
+        let (cols, cell, print) = grid(name);
+        for l in repro::plot::layouts(charts, cols, cell, print).unwrap() {
             let Some(r) = l.legend else { continue };
             legends += 1;
             let covered: Vec<&(i32, i32)> = l.data.iter().filter(|q| q.0 >= r.0 && q.0 <= r.2 && q.1 >= r.1 && q.1 <= r.3).collect();
@@ -744,7 +753,26 @@ fn no_legend_covers_data_in_any_figure() {
             assert!(!l.data.is_empty());
         }
     }
-    assert!(legends >= 8, "{legends} legends checked");
+    // Fig. 8's two classes, Figs. 6 and 12's key panels aside: the static, profiles, crossing and
+    // reliability legends (the reliability figure's second panel has none: one per figure).
+    assert!(legends >= 6, "{legends} legends checked");
+    // Every title and key row inside its own panel (so never over a neighbour's), clear of the
+    // legend and of each other.
+    let mut labels = 0;
+    for (name, charts) in &figures {
+        let (cols, cell, print) = grid(name);
+        for l in repro::plot::layouts(charts, cols, cell, print).unwrap() {
+            for (k, r) in l.labels.iter().enumerate() {
+                labels += 1;
+                let a = l.area;
+                assert!(r.0 >= a.0 && r.2 <= a.2 && r.1 >= a.1 && r.3 <= a.3, "{name} / {}: the label {r:?} leaves its panel {a:?}", l.title);
+                let meets = |q: &(i32, i32, i32, i32)| r.0 < q.2 && q.0 < r.2 && r.1 < q.3 && q.1 < r.3;
+                assert!(l.legend.as_ref().is_none_or(|g| !meets(g)), "{name} / {}: a label under the legend", l.title);
+                assert!(l.labels[k + 1..].iter().all(|q| !meets(q)), "{name} / {}: two labels overlap", l.title);
+            }
+        }
+    }
+    assert!(labels >= 15, "{labels} labels checked");
 }
 
 /// A beam with a moving force or a sprung mass on a smooth road reads nothing of --config.

@@ -34,7 +34,8 @@ fn published(root: &Path) -> BTreeMap<String, Vec<u8>> {
     for sub in ["results", "figures"] {
         for p in files(&root.join(sub)) {
             let name = format!("{sub}/{}", p.file_name().unwrap().to_string_lossy());
-            if !name.ends_with("manifest.json") {
+            // The manifest, and the page made from the set after it (`site::check` guards that).
+            if !name.ends_with("manifest.json") && !name.ends_with("index.html") {
                 out.insert(name, std::fs::read(&p).unwrap());
             }
         }
@@ -430,7 +431,8 @@ fn a_redirected_run_prints_each_stage_as_it_finishes() {
 #[test]
 fn status_after_an_interrupted_first_publish_names_the_figures_too() {
     let d = Dir::new(BASE);
-    let o = Out(d.cmd(&["run", "all"]).env("REPRO_TEST_PUBLISH_ABORT_AFTER", "20").output().unwrap());
+    // The figures publish last (they read the report's bootstrap): 26 files reach them.
+    let o = Out(d.cmd(&["run", "all"]).env("REPRO_TEST_PUBLISH_ABORT_AFTER", "26").output().unwrap());
     assert_ne!(o.code(), 0, "{}", o.all());
     let written: Vec<String> = ["results", "figures"]
         .iter()

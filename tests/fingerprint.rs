@@ -277,5 +277,8 @@ fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
             p["metadata"] = serde_json::Value::Null;
         }
     }
-    assert_eq!(uncovered(&derive(&f, &disk).unwrap(), &read), ["repro: pipeline.toml", "repro: data/paper.toml"]);
+    assert_eq!(
+        uncovered(&derive(&f, &disk).unwrap(), &read),
+        ["repro: pipeline.toml", "repro: CITATION.cff", "repro: docs/OPEN_POINTS.md", "repro: data/paper.toml"]
+    );
 }

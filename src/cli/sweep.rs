@@ -442,7 +442,7 @@ pub fn sweep(
 /// The tornado: per metric, each factor's range over its variants against the base.
 fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<crate::plot::Picture, crate::plot::PlotError> {
     use crate::plot::tornado::{picture, Panel};
-    let Some((_, base)) = runs.first() else { return picture(&[], 1, (520, 360)) };
+    let Some((_, base)) = runs.first() else { return picture(&[], 1, (780, 640)) };
     let panels: Vec<Panel> = base
         .iter()
         .enumerate()
@@ -453,10 +453,34 @@ fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<
                 let e = by.entry(variants[*vi].factor.as_str()).or_insert((x, x));
                 *e = (e.0.min(x), e.1.max(x));
             }
-            Panel { title: metric.clone(), base: *b, rows: by.into_iter().map(|(k, (lo, hi))| (k.to_string(), lo, hi)).collect() }
+            let (x_label, integer) = axis_of(metric);
+            Panel { title: metric.clone(), x_label, integer, base: *b, rows: by.into_iter().map(|(k, (lo, hi))| (k.to_string(), lo, hi)).collect() }
         })
         .collect();
-    picture(&panels, 3, (520, 360))
+    picture(&panels, 2, (780, 640))
+}
+
+/// A metric's axis label with its unit, and whether it is a count (integer ticks).
+fn axis_of(metric: &str) -> (String, bool) {
+    let count = metric.contains("(of ") || metric.contains("exceedances");
+    let label = if count {
+        "count"
+    } else if metric.starts_with("mean IM") {
+        "mean impact factor (-)"
+    } else if metric.starts_with("beta") {
+        "reliability index beta (-)"
+    } else if metric.contains("(points)") {
+        "percentage points"
+    } else if metric.contains("confidence") {
+        "confidence level (-)"
+    } else if metric.contains("permutation p") {
+        "p-value (-)"
+    } else if metric.contains("share") {
+        "share of cells (-)"
+    } else {
+        "ratio (-)"
+    };
+    (label.to_string(), count)
 }
 
 /// The Markdown section: the conclusions per variant, which survive every variant, the metrics.

@@ -49,15 +49,18 @@ pub struct Series {
     pub markers: bool,
     /// Markers only, no line between them (a scatter).
     pub points_only: bool,
+    /// An interval (lo, hi) at each point (a bootstrap interval, say): a shaded band about a
+    /// line, error bars on a scatter; empty for none.
+    pub band: Vec<(f64, f64)>,
 }
 
 impl Series {
     pub fn line(label: &str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Series { label: label.to_string(), points, color, dashed: false, markers: false, points_only: false }
+        Series { label: label.to_string(), points, color, dashed: false, markers: false, points_only: false, band: Vec::new() }
     }
     /// A scatter: a small marker at every point, no line.
     pub fn points(label: &str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Series { label: label.to_string(), points, color, dashed: false, markers: true, points_only: true }
+        Series { label: label.to_string(), points, color, dashed: false, markers: true, points_only: true, band: Vec::new() }
     }
     pub fn with_markers(mut self) -> Self {
         self.markers = true;
@@ -66,6 +69,16 @@ impl Series {
     pub fn dashed(mut self) -> Self {
         self.dashed = true;
         self
+    }
+    /// The interval (lo, hi) at each point, in the points' order.
+    pub fn with_band(mut self, band: Vec<(f64, f64)>) -> Self {
+        debug_assert_eq!(band.len(), self.points.len(), "one interval per point");
+        self.band = band;
+        self
+    }
+    /// The band's edges as (x, lo) and (x, hi) points.
+    fn band_edges(&self) -> impl DoubleEndedIterator<Item = ((f64, f64), (f64, f64))> + '_ {
+        self.points.iter().zip(&self.band).map(|(p, b)| ((p.0, b.0), (p.0, b.1)))
     }
 }
 
@@ -96,6 +109,8 @@ pub struct Chart {
     pub x_ticks: Option<Vec<f64>>,
     /// A panel that is only the figure's one legend (its series are drawn nowhere).
     pub legend_only: bool,
+    /// A colour bar for `cells`, right of the plot, with this label above it.
+    pub colorbar: Option<String>,
 }
 
 /// Diverging colour for v in [-1, 1].
@@ -115,7 +130,7 @@ fn extent(c: &Chart) -> ((f64, f64), (f64, f64)) {
     let ys = c
         .series
         .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .flat_map(|s| s.points.iter().map(|p| p.1).chain(s.band.iter().flat_map(|b| [b.0, b.1])))
         .chain(c.bars.iter().flat_map(|b| b.bins.iter().map(|b| b.2)))
         .chain(c.cells.iter().flat_map(|q| [q.2, q.3]))
         .chain(if c.cells.is_empty() { Some(0.0) } else { None });
@@ -163,6 +178,10 @@ pub type Rect = (i32, i32, i32, i32);
 #[derive(Debug, Clone, Default)]
 pub struct Layout {
     pub title: String,
+    /// The whole panel, in the root's pixels.
+    pub area: Rect,
+    /// The boxes of the panel's own text: its title, and in a key panel every row.
+    pub labels: Vec<Rect>,
     pub plot: Rect,
     pub legend: Option<Rect>,
     /// Every data point, and points every few pixels along each line and bar top.
@@ -205,9 +224,16 @@ fn data_pixels(c: &Chart, map: &dyn Fn(f64, f64) -> (i32, i32)) -> Vec<(i32, i32
     for s in &c.series {
         if s.points_only {
             s.points.iter().for_each(|p| segment(*p, *p));
+            s.band_edges().for_each(|(lo, hi)| segment(lo, hi));
         } else {
             s.points.windows(2).for_each(|w| segment(w[0], w[1]));
             s.points.iter().for_each(|p| segment(*p, *p));
+            let edges: Vec<_> = s.band_edges().collect();
+            edges.windows(2).for_each(|w| {
+                segment(w[0].0, w[1].0);
+                segment(w[0].1, w[1].1);
+            });
+            edges.iter().for_each(|(lo, hi)| segment(*lo, *hi));
         }
     }
     for b in &c.bars {
@@ -265,6 +291,9 @@ fn draw_legend_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord:
         let st = ShapeStyle { color: s.color.to_rgba(), filled: false, stroke_width: 2 };
         if s.points_only {
             area.draw(&Circle::new((x0 + 10, y), 3, s.color.filled())).map_err(|x| e(&x))?;
+        } else if !s.band.is_empty() && s.points.iter().all(|p| !p.1.is_finite()) {
+            // A key's swatch for the bands.
+            area.draw(&Rectangle::new([(x0, y - 5), (x0 + 20, y + 5)], s.color.mix(0.3).filled())).map_err(|x| e(&x))?;
         } else if s.dashed {
             area.draw(&PathElement::new(vec![(x0, y), (x0 + 7, y)], st)).map_err(|x| e(&x))?;
             area.draw(&PathElement::new(vec![(x0 + 12, y), (x0 + 20, y)], st)).map_err(|x| e(&x))?;
@@ -274,7 +303,18 @@ fn draw_legend_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord:
         area.draw(&Text::new(s.label.clone(), (x0 + 28, y - LEGEND_FONT as i32 / 2 - 1), style.clone())).map_err(|x| e(&x))?;
     }
     let base = area.get_base_pixel();
-    Ok(Layout { title: c.title.clone(), plot: (base.0, base.1, base.0 + w as i32, base.1 + h as i32), legend: None, data: Vec::new() })
+    let font: TextStyle = ("sans-serif", LEGEND_FONT + 2.0).into();
+    let labels = rows
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let y = base.1 + y0 + 8 + k as i32 * (LEGEND_FONT as i32 + 9);
+            let tw = area.estimate_text_size(&s.label, &font).map_or(8 * s.label.len() as u32, |t| t.0) as i32;
+            (base.0 + x0, y - LEGEND_FONT as i32 / 2 - 1, base.0 + x0 + 28 + tw, y + LEGEND_FONT as i32 / 2 + 2)
+        })
+        .collect();
+    let whole = (base.0, base.1, base.0 + w as i32, base.1 + h as i32);
+    Ok(Layout { title: c.title.clone(), area: whole, labels, plot: whole, legend: None, data: Vec::new() })
 }
 
 fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &Chart) -> Result<Layout, PlotError> {
@@ -300,6 +340,7 @@ fn draw_at<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(area)
         .caption(&c.title, ("sans-serif", 17))
         .margin(8)
+        .margin_right(if c.colorbar.is_some() { 64 } else { 8 })
         .x_label_area_size(38)
         .y_label_area_size(58)
         .build_cartesian_2d(x0..x1, y0..y1)
@@ -356,16 +397,32 @@ fn draw_at<DB: DrawingBackend>(
         .map_err(|x| e(&x))?;
     for b in &c.bars {
         let color = b.color;
-        chart
-            .draw_series(b.bins.iter().map(|&(l, r, h)| Rectangle::new([(l, 0.0), (r, h)], color.mix(0.35).filled())))
-            .map_err(|x| e(&x))?
-            .label(b.label.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.mix(0.35).filled()));
+        let anno =
+            chart.draw_series(b.bins.iter().map(|&(l, r, h)| Rectangle::new([(l, 0.0), (r, h)], color.mix(0.35).filled()))).map_err(|x| e(&x))?;
+        if !b.label.is_empty() {
+            anno.label(b.label.as_str()).legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], color.mix(0.35).filled()));
+        }
+    }
+    // Bands first, beneath every line.
+    for s in c.series.iter().filter(|s| !s.band.is_empty() && !s.points_only) {
+        let outline: Vec<(f64, f64)> = s.band_edges().map(|e| e.1).chain(s.band_edges().rev().map(|e| e.0)).filter(|p| p.1.is_finite()).collect();
+        chart.draw_series(std::iter::once(Polygon::new(outline, s.color.mix(0.18).filled()))).map_err(|x| e(&x))?;
     }
     for s in &c.series {
         let color = s.color;
         let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
         if s.points_only {
+            // Error bars, with caps a few pixels wide.
+            let thin = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 1 };
+            for (lo, hi) in s.band_edges() {
+                chart.draw_series(std::iter::once(PathElement::new(vec![lo, hi], thin))).map_err(|x| e(&x))?;
+                for end in [lo, hi] {
+                    let (px, py) = chart.backend_coord(&end);
+                    let base = area.get_base_pixel();
+                    let (px, py) = (px - base.0, py - base.1);
+                    area.draw(&PathElement::new(vec![(px - 4, py), (px + 4, py)], thin)).map_err(|x| e(&x))?;
+                }
+            }
             let anno = chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 2, color.mix(0.6).filled()))).map_err(|x| e(&x))?;
             // An unlabelled series has no row in the legend.
             if !s.label.is_empty() {
@@ -389,6 +446,9 @@ fn draw_at<DB: DrawingBackend>(
     }
     let (px, py) = chart.plotting_area().get_pixel_range();
     let plot = (px.start, py.start, px.end, py.end);
+    if let Some(label) = &c.colorbar {
+        colorbar(area, plot, label)?;
+    }
     let map = |x: f64, y: f64| chart.backend_coord(&(x, y));
     let data = data_pixels(c, &map);
     let labelled = c.series.iter().any(|s| !s.label.is_empty()) || c.bars.iter().any(|b| !b.label.is_empty());
@@ -411,15 +471,92 @@ fn draw_at<DB: DrawingBackend>(
             .draw()
             .map_err(|x| e(&x))?;
     }
-    Ok(Layout { title: c.title.clone(), plot, legend: placed, data })
+    // The title's box, as plotters centres the caption in the panel below its margin.
+    let (w, h) = area.dim_in_pixel();
+    let base = area.get_base_pixel();
+    let font: TextStyle = ("sans-serif", 17).into();
+    let (tw, th) = area.estimate_text_size(&c.title, &font).map_or((8 * c.title.len() as u32, 17), |t| t);
+    let x = base.0 + (w as i32 - tw as i32) / 2;
+    let labels = if c.title.is_empty() { Vec::new() } else { vec![(x, base.1 + 8, x + tw as i32, base.1 + 8 + th as i32)] };
+    Ok(Layout { title: c.title.clone(), area: (base.0, base.1, base.0 + w as i32, base.1 + h as i32), labels, plot, legend: placed, data })
 }
 
-/// The layout of every chart as `picture` draws it (the legend boxes, the data pixels).
-pub fn layouts(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Vec<Layout>, PlotError> {
-    init();
-    let cols = cols.clamp(1, charts.len().max(1));
-    let rows = charts.len().div_ceil(cols).max(1);
+/// The width a figure is printed at: a journal's single column or its full text width.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Print {
+    /// About 85 mm.
+    Single,
+    /// About 175 mm.
+    Double,
+}
+
+impl Print {
+    pub fn mm(self) -> f64 {
+        match self {
+            Print::Single => 85.0,
+            Print::Double => 175.0,
+        }
+    }
+}
+
+/// The smallest text the charts draw (the legend's), in drawing units.
+pub const SMALLEST_FONT: f64 = LEGEND_FONT;
+/// The smallest text a printed figure may have: 6 pt (2.12 mm).
+pub const SMALLEST_PRINTED_MM: f64 = 6.0 * 25.4 / 72.0;
+
+/// The drawing's scale: a figure `w` pixels wide, printed at `print`, is drawn on a canvas `scale`
+/// times smaller and rasterised `scale` times larger, so that its smallest text prints at 6 pt
+/// (never below 1: a small picture is not blown up).
+pub fn scale(w: u32, print: Print) -> f64 {
+    (w as f64 * SMALLEST_PRINTED_MM / (SMALLEST_FONT * print.mm())).max(1.0)
+}
+
+/// The canvas a grid of `cols` columns of `cell` pixels is drawn on, in drawing units, with the
+/// picture's size in pixels and the scale between them.
+fn canvas(n: usize, cols: usize, cell: (u32, u32), print: Print) -> ((u32, u32), (u32, u32), usize, usize, f64) {
+    let cols = cols.clamp(1, n.max(1));
+    let rows = n.div_ceil(cols).max(1);
     let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);
+    let s = scale(w, print);
+    // Down, so that the smallest text is never below its size by rounding.
+    (((w as f64 / s).floor() as u32, (h as f64 / s).floor() as u32), (w, h), rows, cols, s)
+}
+
+/// The colour bar of `cells`' diverging scale, right of the plot `plot` (in the root's pixels):
+/// -1 (blue) to +1 (red), with its ticks and `label` above.
+fn colorbar<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, plot: Rect, label: &str) -> Result<(), PlotError> {
+    let e = |e: &dyn std::fmt::Display| PlotError::Draw(e.to_string());
+    let base = area.get_base_pixel();
+    let (x0, top, bottom) = (plot.2 - base.0 + 12, plot.1 - base.1 + 14, plot.3 - base.1);
+    let n = 40;
+    for k in 0..n {
+        let (ya, yb) = (top + (bottom - top) * k / n, top + (bottom - top) * (k + 1) / n);
+        let v = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
+        area.draw(&Rectangle::new([(x0, ya), (x0 + 12, yb)], diverging(v).filled())).map_err(|x| e(&x))?;
+    }
+    area.draw(&Rectangle::new(
+        [(x0, top), (x0 + 12, bottom)],
+        ShapeStyle { color: RGBColor(120, 120, 120).to_rgba(), filled: false, stroke_width: 1 },
+    ))
+    .map_err(|x| e(&x))?;
+    let style = TextStyle::from(("sans-serif", LEGEND_FONT))
+        .color(&BLACK)
+        .pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Left, plotters::style::text_anchor::VPos::Center));
+    for (t, y) in [("1", top), ("0", (top + bottom) / 2), ("-1", bottom)] {
+        area.draw(&Text::new(t, (x0 + 16, y), style.clone())).map_err(|x| e(&x))?;
+    }
+    let above = TextStyle::from(("sans-serif", LEGEND_FONT))
+        .color(&BLACK)
+        .pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Center, plotters::style::text_anchor::VPos::Bottom));
+    area.draw(&Text::new(label.to_string(), (x0 + 6, top - 3), above)).map_err(|x| e(&x))?;
+    Ok(())
+}
+
+/// The layout of every chart as `picture_at` draws it (the legend boxes, the data pixels), in
+/// drawing units.
+pub fn layouts(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) -> Result<Vec<Layout>, PlotError> {
+    init();
+    let ((w, h), _, rows, cols, _) = canvas(charts.len(), cols, cell, print);
     let mut svg = String::new();
     let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
     let areas = root.split_evenly((rows, cols));
@@ -438,12 +575,17 @@ pub fn png(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Vec<u8>, P
     Ok(picture(charts, cols, cell)?.png)
 }
 
-/// Charts laid out in a grid of `cols` columns, each `cell` pixels, as SVG and PNG.
+/// Charts laid out in a grid of `cols` columns, each `cell` pixels, as SVG and PNG, for the
+/// full text width.
 pub fn picture(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Picture, PlotError> {
+    picture_at(charts, cols, cell, Print::Double)
+}
+
+/// Charts laid out in a grid of `cols` columns, each `cell` pixels (the PNG's size), as SVG and
+/// PNG, with text that prints at 6 pt or more at the width `print` (`scale`).
+pub fn picture_at(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) -> Result<Picture, PlotError> {
     init();
-    let cols = cols.clamp(1, charts.len().max(1));
-    let rows = charts.len().div_ceil(cols).max(1);
-    let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);
+    let ((w, h), px, rows, cols, _) = canvas(charts.len(), cols, cell, print);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
@@ -454,7 +596,7 @@ pub fn picture(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Pictur
         }
         root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
     }
-    render(&svg, w, h)
+    render_at(&svg, (w, h), px, print)
 }
 
 /// The fonts text is laid out with: the embedded DejaVu Sans only, never the host's.
@@ -470,14 +612,25 @@ fn fonts() -> resvg::usvg::FontdbResolver {
 /// An SVG drawing: its text shaped by the font's own advances and kerning and turned into
 /// outlines (the published SVG), then rasterised on white (the PNG).
 pub fn render(svg: &str, w: u32, h: u32) -> Result<Picture, PlotError> {
+    render_at(svg, (w, h), (w, h), Print::Double)
+}
+
+/// `render` of a drawing of `canvas` units into a PNG of `px` pixels; the SVG says its printed
+/// size: `print`'s width, in millimetres, and the height in proportion.
+pub(crate) fn render_at(svg: &str, canvas: (u32, u32), px: (u32, u32), print: Print) -> Result<Picture, PlotError> {
     let fonts = fonts();
     let resolvers = resvg::usvg::Resolvers { font: &fonts, ..Default::default() };
     let opt = resvg::usvg::Options { font_family: "DejaVu Sans".into(), ..Default::default() };
     let tree = resvg::usvg::Tree::from_str(svg, &opt, &resolvers).map_err(|e| PlotError::Draw(format!("SVG: {e}")))?;
     let out = tree.to_string(&resvg::usvg::WriteOptions::default());
+    let (w_mm, h_mm) = (print.mm(), print.mm() * canvas.1 as f64 / canvas.0 as f64);
+    let sized = format!("width=\"{w_mm}mm\" height=\"{h_mm:.1}mm\" viewBox=\"0 0 {} {}\"", canvas.0, canvas.1);
+    let out = out.replacen(&format!("<svg width=\"{}\" height=\"{}\"", canvas.0, canvas.1), &format!("<svg {sized}"), 1);
+    let (w, h) = px;
     let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).ok_or_else(|| PlotError::Draw(format!("a {w} x {h} picture")))?;
     pixmap.fill(resvg::tiny_skia::Color::WHITE);
-    resvg::render(&tree, resvg::tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    let t = resvg::tiny_skia::Transform::from_scale(w as f32 / canvas.0 as f32, h as f32 / canvas.1 as f32);
+    resvg::render(&tree, t, &mut pixmap.as_mut());
     let rgb: Vec<u8> = pixmap.data().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
     Ok(Picture { svg: out.into_bytes(), png: encode(&rgb, w, h)? })
 }

@@ -9,6 +9,10 @@ use super::PlotError;
 #[derive(Debug, Clone)]
 pub struct Panel {
     pub title: String,
+    /// The metric's axis label, with its unit.
+    pub x_label: String,
+    /// A count: ticks at integers only, and no axis below zero.
+    pub integer: bool,
     pub base: f64,
     pub rows: Vec<(String, f64, f64)>,
 }
@@ -22,13 +26,18 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
         (x0, x1) = (0.0, 1.0);
     }
     let pad = if x1 > x0 { 0.08 * (x1 - x0) } else { 0.5_f64.max(0.1 * x0.abs()) };
+    let (mut lo, mut hi) = (x0 - pad, x1 + pad);
+    if p.integer {
+        // Whole counts: at least one unit either side, never below zero.
+        (lo, hi) = ((x0 - pad.max(1.0)).max(if x0 >= 0.0 { -0.3 } else { f64::NEG_INFINITY }), x1 + pad.max(1.0));
+    }
     let n = rows.len().max(1);
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, ("sans-serif", 16))
+        .caption(&p.title, ("sans-serif", 15))
         .margin(8)
-        .x_label_area_size(30)
-        .y_label_area_size(170)
-        .build_cartesian_2d((x0 - pad)..(x1 + pad), -0.5..(n as f64 - 0.5))
+        .x_label_area_size(40)
+        .y_label_area_size(175)
+        .build_cartesian_2d(lo..hi, -0.5..(n as f64 - 0.5))
         .map_err(|x| e(&x))?;
     let names: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
     let fmt = move |v: &f64| {
@@ -39,16 +48,23 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
             String::new()
         }
     };
-    chart
-        .configure_mesh()
-        .label_style(("sans-serif", 12))
+    let integer = p.integer;
+    let span = hi - lo;
+    let xfmt = move |v: &f64| if integer && (v - v.round()).abs() > 1e-9 { String::new() } else { super::tick(*v) };
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(("sans-serif", 12))
+        .axis_desc_style(("sans-serif", 13))
+        .x_desc(p.x_label.as_str())
         .y_labels(2 * n + 1)
         .y_label_formatter(&fmt)
-        .x_label_formatter(&|v: &f64| super::tick(*v))
+        .x_label_formatter(&xfmt)
         .max_light_lines(1)
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(|x| e(&x))?;
+        .light_line_style(RGBColor(235, 235, 235));
+    if integer {
+        // One label per unit (at most 10): plotters' round steps would fall between counts.
+        mesh.x_labels((span.ceil() as usize + 1).min(11));
+    }
+    mesh.draw().map_err(|x| e(&x))?;
     let (lo_c, hi_c) = (super::COLORS[0], super::COLORS[1]);
     for (i, (_, lo, hi)) in rows.iter().enumerate() {
         let y = i as f64;
@@ -80,22 +96,58 @@ pub fn png(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<Vec<u8>, P
     Ok(picture(panels, cols, cell)?.png)
 }
 
-/// Panels in a grid of `cols` columns, each `cell` pixels, as SVG and PNG.
+/// The key drawn once above the panels, and its height in drawing units.
+const KEY: [&str; 4] = [
+    "black line: the base run",
+    "blue bar, left of it: the lowest value over a factor's variants",
+    "orange bar, right of it: the highest",
+    "dot: a factor whose variants give one value",
+];
+const KEY_HEIGHT: u32 = 46;
+
+fn key<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), PlotError> {
+    let e = |e: &dyn std::fmt::Display| PlotError::Draw(e.to_string());
+    let style = TextStyle::from(("sans-serif", 13)).color(&BLACK);
+    let (w, _) = area.dim_in_pixel();
+    let (lo_c, hi_c) = (super::COLORS[0], super::COLORS[1]);
+    for (k, text) in KEY.iter().enumerate() {
+        // Two rows of two, so the key fits a narrow figure.
+        let (x, y) = (16 + (k % 2) as i32 * w as i32 / 2, 13 + (k / 2) as i32 * 19);
+        match k {
+            0 => area
+                .draw(&PathElement::new(vec![(x + 6, y - 8), (x + 6, y + 8)], ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 2 })),
+            1 => area.draw(&Rectangle::new([(x, y - 6), (x + 14, y + 6)], lo_c.mix(0.6).filled())),
+            2 => area.draw(&Rectangle::new([(x, y - 6), (x + 14, y + 6)], hi_c.mix(0.6).filled())),
+            _ => area.draw(&Circle::new((x + 7, y), 3, BLACK.filled())),
+        }
+        .map_err(|x| e(&x))?;
+        area.draw(&Text::new(text.to_string(), (x + 22, y - 7), style.clone())).map_err(|x| e(&x))?;
+    }
+    Ok(())
+}
+
+/// Panels in a grid of `cols` columns, each `cell` pixels, under one key, as SVG and PNG whose
+/// text prints at 6 pt or more at the full text width (`super::scale`).
 pub fn picture(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<super::Picture, PlotError> {
     super::init();
     let cols = cols.clamp(1, panels.len().max(1));
     let rows = panels.len().div_ceil(cols).max(1);
-    let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);
+    let px = (cell.0 * cols as u32, cell.1 * rows as u32);
+    let s = super::scale(px.0, super::Print::Double);
+    let (w, body) = ((px.0 as f64 / s).floor() as u32, (px.1 as f64 / s).floor() as u32);
+    let h = body + KEY_HEIGHT;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| PlotError::Draw(e.to_string()))?;
-        for (a, p) in root.split_evenly((rows, cols)).iter().zip(panels) {
+        let (top, rest) = root.split_vertically(KEY_HEIGHT);
+        key(&top)?;
+        for (a, p) in rest.split_evenly((rows, cols)).iter().zip(panels) {
             draw(a, p)?;
         }
         root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
     }
-    super::render(&svg, w, h)
+    super::render_at(&svg, (w, h), (px.0, (h as f64 * s).round() as u32), super::Print::Double)
 }
 
 #[cfg(test)]
@@ -104,11 +156,19 @@ mod tests {
 
     #[test]
     fn a_tornado_renders_the_same_png_every_time() {
-        let p = Panel { title: "metric".into(), base: 1.0, rows: vec![("a".into(), 0.5, 1.5), ("b".into(), 1.0, 1.2), ("c".into(), 0.9, 0.9)] };
+        let p = Panel {
+            title: "metric".into(),
+            x_label: "count".into(),
+            integer: true,
+            base: 1.0,
+            rows: vec![("a".into(), 0.5, 1.5), ("b".into(), 1.0, 1.2), ("c".into(), 0.9, 0.9)],
+        };
         let a = png(&[p.clone(), p.clone()], 2, (500, 300)).unwrap();
         assert_eq!(a, png(&[p.clone(), p], 2, (500, 300)).unwrap());
         let (w, h, ink) = crate::plot::inspect::inspect(&a).unwrap();
-        assert_eq!((w, h), (1000, 300));
+        // The panels' pixels and the key's strip above them.
+        assert_eq!(w, 1000);
+        assert!(h > 300 && h < 400, "{h}");
         assert!(ink > 0.02 && ink < 0.6, "ink {ink}");
     }
 }

@@ -24,7 +24,7 @@ pub struct Key {
     /// `chi2`, `chi2_group`, `confidence`, `exceedances`, `case_mean`, `class_mean`,
     /// `largest_case_mean`, `cov_fraction`, and the trends' (`stages::trends`): `speed_curve`,
     /// `speed_ratio`, `span_drop`, `span_change`, `roughness_min_ratio`,
-    /// `shortest_largest_share`.
+    /// `shortest_largest_share`; Fig. 12's `mean_im`.
     pub statistic: &'static str,
     pub bridges: String,
     /// 0: both load cases.
@@ -176,6 +176,35 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
         })
         .count();
     out.push((key("cov_fraction", &main_label, 0, f64::NAN, "", ""), below as f64 / main_cases.len().max(1) as f64));
+    // Fig. 12's means with their intervals: `mean_im` of the cases of one main bridge (against
+    // span) or of the main group at one speed (against speed) or at every speed (against class),
+    // for each load case (0: both) and class ("": every class).
+    let lcs: Vec<u8> = plan.design.load_cases.iter().copied().chain(std::iter::once(0)).collect();
+    let class_names: Vec<&str> = std::iter::once("").chain(classes.iter().map(|c| c.name())).collect();
+    let in_lc = |c: &Case, lc: u8| if lc == 0 { c.1 == 1 || c.1 == 2 } else { c.1 == lc };
+    let in_class = |c: &Case, class: &str| if class.is_empty() { classes.iter().any(|k| k.name() == c.3) } else { c.3 == class };
+    let pooled = |f: &dyn Fn(&Case) -> bool| {
+        let v: Vec<f64> = cases.iter().filter(|(c, _)| f(c)).flat_map(|(_, v)| v.iter().copied()).collect();
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            mean(&v)
+        }
+    };
+    for &lc in &lcs {
+        for &class in &class_names {
+            for &b in main {
+                let m = pooled(&|c| c.0 == b && in_lc(c, lc) && in_class(c, class));
+                out.push((key("mean_im", &b.to_string(), lc as i64, f64::NAN, class, ""), m));
+            }
+            for &v in &plan.design.speeds_kmh {
+                let m = pooled(&|c| main.contains(&c.0) && c.2 == v && in_lc(c, lc) && in_class(c, class));
+                out.push((key("mean_im", &main_label, lc as i64, v, class, ""), m));
+            }
+            let m = pooled(&|c| main.contains(&c.0) && in_lc(c, lc) && in_class(c, class));
+            out.push((key("mean_im", &main_label, lc as i64, f64::NAN, class, ""), m));
+        }
+    }
     out.extend(super::trends::statistics(plan, &cases, &main_label));
     out
 }

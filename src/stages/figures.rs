@@ -8,7 +8,7 @@ use super::report::FIGURES;
 use crate::codes::{aashto_standard_capped, AASHTO_LRFD};
 use crate::engine::{Ctx, Output, Publish, Stage, StageError, Table};
 use crate::plan::{Design, FiguresPlan, Plan, ResponseKind, StatisticsPlan};
-use crate::plot::{self, Bars, Chart, Series, COLORS};
+use crate::plot::{self, Bars, Chart, Print, Series, COLORS};
 use crate::road::RoadClass;
 use crate::stats::{Dist, Family};
 use crate::study::Spans;
@@ -162,62 +162,127 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
             let (chi2, thr, pass) = (chi.f64s("chi2")?[i], chi.f64s("threshold")?[i], chi.bools("passes")?[i]);
             let pts = (0..=200).map(|k| lo - w + (hi - lo + 2.0 * w) * k as f64 / 200.0).map(|v| (v, d.pdf(v))).collect();
             let verdict = if pass { format!("< {thr:.2}, passes") } else { format!(">= {thr:.2}, fails") };
-            series.push(Series::line(&format!("Extreme-I fit: \u{3c7}\u{b2} = {chi2:.1} {verdict}"), pts, COLORS[1]));
+            // The panel's own legend: its fit's chi-square and verdict; the key is the figure's.
+            series.push(Series::line(&format!("\u{3c7}\u{b2} = {chi2:.1} {verdict}"), pts, COLORS[1]));
         }
         out.push(Chart {
             title: format!("Fig. {fig}: {}, Load Case {} ({} values)", class_label(class.name()), if lc == 1 { "I" } else { "II" }, x.len()),
             x_label: "impact factor".into(),
             y_label: "probability density".into(),
-            bars: vec![Bars { label: "simulated".into(), bins, color: COLORS[0] }],
+            bars: vec![Bars { label: String::new(), bins, color: COLORS[0] }],
             series,
             ..Default::default()
         });
     }
+    if !out.is_empty() {
+        let level = plan.statistics.level * 100.0;
+        let key = vec![
+            Series::line("simulated impact factors (density)", vec![(f64::NAN, f64::NAN)], COLORS[0]).with_band(vec![(f64::NAN, f64::NAN)]),
+            Series::line(
+                if plan.statistics.fit == crate::stats::FitMethod::Moments {
+                    "Extreme-I fit (moments)"
+                } else {
+                    "Extreme-I fit (maximum likelihood)"
+                },
+                vec![],
+                COLORS[1],
+            ),
+            Series::line(
+                &format!("\u{3c7}\u{b2}: {} equal intervals, {level:.0} % threshold", plan.statistics.intervals),
+                vec![],
+                plotters::style::RGBColor(255, 255, 255),
+            ),
+        ];
+        out.push(Chart { title: format!("Fig. {fig}: key"), series: key, legend_only: true, ..Default::default() });
+    }
     Ok(out)
 }
 
-/// Fig. 12: the mean impact factor against each parameter on its own, both load cases.
-pub fn fig_parameters(plan: &Params, ims: &Table) -> Result<Vec<Chart>, StageError> {
-    let (b, l, s, c, im) = (ims.i64s("bridge")?, ims.i64s("load_case")?, ims.f64s("speed_kmh")?, ims.strs("road_class")?, ims.f64s("im")?);
-    let main = |i: usize| plan.design.main_bridges.contains(&(b[i] as u32));
-    let mean = |f: &dyn Fn(usize) -> bool| {
-        let v: Vec<f64> = (0..ims.height()).filter(|&i| main(i) && f(i)).map(|i| im[i]).collect();
-        if v.is_empty() {
-            f64::NAN
-        } else {
-            v.iter().sum::<f64>() / v.len() as f64
-        }
-    };
+/// A mean IM of Fig. 12 with its bootstrap interval (`stages::bootstrap`, statistic `mean_im`):
+/// of `bridges` (one bridge, or the main group's label), load case `lc` (0: both), at `speed`
+/// (None: every speed), class `class` ("": every class).
+fn mean_im(boot: &Table, bridges: &str, lc: u8, speed: Option<f64>, class: &str) -> Result<(f64, f64, f64), StageError> {
+    let (st, b, l, v, c) =
+        (boot.strs("statistic")?, boot.strs("bridges")?, boot.i64s("load_case")?, boot.f64s("speed_kmh")?, boot.strs("road_class")?);
+    let (e, lo, hi) = (boot.f64s("estimate")?, boot.f64s("lo")?, boot.f64s("hi")?);
+    (0..boot.height())
+        .find(|&i| st[i] == "mean_im" && b[i] == bridges && l[i] == lc as i64 && c[i] == class && speed.map_or(v[i].is_nan(), |s| v[i] == s))
+        .map(|i| (e[i], lo[i], hi[i]))
+        .ok_or_else(|| {
+            StageError::failed(format!("bootstrap.parquet has no mean_im of bridges {bridges}, load case {lc}, speed {speed:?}, class {class:?}"))
+        })
+}
+
+/// The load cases' colours in Fig. 12, apart from the classes' (COLORS[0..5]) and AASHTO's.
+const LC_COLORS: [plotters::style::RGBColor; 2] = [plotters::style::RGBColor(86, 180, 233), plotters::style::RGBColor(140, 60, 150)];
+
+/// Fig. 12: the mean IM of the main bridges against span, speed and road class, pooled as the
+/// paper draws it (a-c, per load case) and per class (d-e, both load cases), each with its
+/// bootstrap interval (bands; error bars on the class axis); the figure's one legend in the
+/// sixth panel.
+pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageError> {
+    let main = crate::stages::distribution::label(&plan.design.main_bridges);
     let lcs = &plan.design.load_cases;
     let spans: Vec<(u32, f64)> = plan.design.main_bridges.iter().map(|&id| (id, plan.spans.get(id))).collect();
     let classes = rough(plan);
-    let per_lc = |f: &dyn Fn(u8) -> Vec<(f64, f64)>| {
-        lcs.iter()
-            .enumerate()
-            .map(|(k, &lc)| Series::line(&format!("Load Case {}", if lc == 1 { "I" } else { "II" }), f(lc), COLORS[k]).with_markers())
-            .collect::<Vec<_>>()
-    };
-    let mut a = per_lc(&|lc| spans.iter().map(|&(id, sp)| (sp, mean(&|i| b[i] == id as i64 && l[i] == lc as i64))).collect());
-    let (l0, l1) = (spans.iter().map(|s| s.1).fold(f64::INFINITY, f64::min), spans.iter().map(|s| s.1).fold(0.0, f64::max));
-    a.push(Series::line("AASHTO LRFD", vec![(l0, AASHTO_LRFD), (l1, AASHTO_LRFD)], COLORS[6]).dashed());
-    a.push(
-        Series::line(
-            "AASHTO Eq. (10), capped at 0.30",
-            (0..=40).map(|k| l0 + (l1 - l0) * k as f64 / 40.0).map(|x| (x, aashto_standard_capped(x))).collect(),
-            COLORS[7],
-        )
-        .dashed(),
-    );
     let speeds = &plan.design.speeds_kmh;
-    let bs = per_lc(&|lc| speeds.iter().map(|&v| (v, mean(&|i| s[i] == v && l[i] == lc as i64))).collect());
-    // A categorical axis: points, not lines joining the classes.
-    let mut cs: Vec<Series> =
-        per_lc(&|lc| classes.iter().enumerate().map(|(k, cl)| (k as f64, mean(&|i| c[i] == cl.name() && l[i] == lc as i64))).collect())
-            .into_iter()
-            .map(|s| Series::points(&s.label, s.points, s.color))
-            .collect();
-    cs.push(Series::line("AASHTO LRFD", vec![(0.0, AASHTO_LRFD), ((classes.len().max(1) - 1) as f64, AASHTO_LRFD)], COLORS[6]).dashed());
-    Ok(vec![
+    let lc_name = |lc: u8| format!("Load Case {}", if lc == 1 { "I" } else { "II" });
+    // A line with its band, from (x, (estimate, lo, hi)) points.
+    let banded = |label: &str, pts: Vec<(f64, (f64, f64, f64))>, color| {
+        Series::line(label, pts.iter().map(|p| (p.0, p.1 .0)).collect(), color)
+            .with_markers()
+            .with_band(pts.iter().map(|p| (p.1 .1, p.1 .2)).collect())
+    };
+    let against_span = |lc: u8, class: &str| -> Result<Vec<(f64, (f64, f64, f64))>, StageError> {
+        spans.iter().map(|&(id, sp)| Ok((sp, mean_im(boot, &id.to_string(), lc, None, class)?))).collect()
+    };
+    let against_speed = |lc: u8, class: &str| -> Result<Vec<(f64, (f64, f64, f64))>, StageError> {
+        speeds.iter().map(|&v| Ok((v, mean_im(boot, &main, lc, Some(v), class)?))).collect()
+    };
+    let (l0, l1) = (spans.iter().map(|s| s.1).fold(f64::INFINITY, f64::min), spans.iter().map(|s| s.1).fold(0.0, f64::max));
+    let codes_on_span = || {
+        vec![
+            Series::line("AASHTO LRFD", vec![(l0, AASHTO_LRFD), (l1, AASHTO_LRFD)], COLORS[6]).dashed(),
+            Series::line(
+                "AASHTO Eq. (10), capped at 0.30",
+                (0..=40).map(|k| l0 + (l1 - l0) * k as f64 / 40.0).map(|x| (x, aashto_standard_capped(x))).collect(),
+                COLORS[7],
+            )
+            .dashed(),
+        ]
+    };
+    let (s0, s1) = (speeds.iter().cloned().fold(f64::INFINITY, f64::min), speeds.iter().cloned().fold(0.0, f64::max));
+    let lrfd_on_speed = || Series::line("AASHTO LRFD", vec![(s0, AASHTO_LRFD), (s1, AASHTO_LRFD)], COLORS[6]).dashed();
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    let mut c = Vec::new();
+    for (k, &lc) in lcs.iter().enumerate() {
+        let color = LC_COLORS[k % 2];
+        a.push(banded(&lc_name(lc), against_span(lc, "")?, color));
+        b.push(banded(&lc_name(lc), against_speed(lc, "")?, color));
+        let pts: Vec<(f64, (f64, f64, f64))> = classes
+            .iter()
+            .enumerate()
+            .map(|(j, cl)| Ok((j as f64 + 0.08 * (k as f64 - 0.5), mean_im(boot, &main, lc, None, cl.name())?)))
+            .collect::<Result<_, StageError>>()?;
+        c.push(
+            Series::points(&lc_name(lc), pts.iter().map(|p| (p.0, p.1 .0)).collect(), color)
+                .with_band(pts.iter().map(|p| (p.1 .1, p.1 .2)).collect()),
+        );
+    }
+    a.extend(codes_on_span());
+    b.push(lrfd_on_speed());
+    c.push(Series::line("AASHTO LRFD", vec![(-0.3, AASHTO_LRFD), (classes.len().max(1) as f64 - 0.7, AASHTO_LRFD)], COLORS[6]).dashed());
+    let mut d = Vec::new();
+    let mut e = Vec::new();
+    for (j, cl) in classes.iter().enumerate() {
+        d.push(banded(&class_label(cl.name()), against_span(0, cl.name())?, COLORS[j % 6]));
+        e.push(banded(&class_label(cl.name()), against_speed(0, cl.name())?, COLORS[j % 6]));
+    }
+    d.extend(codes_on_span());
+    e.push(lrfd_on_speed());
+    let level = plan.statistics.bootstrap_level * 100.0;
+    let mut charts = vec![
         Chart {
             title: "Fig. 12(a): mean IM against span".into(),
             x_label: "span (m)".into(),
@@ -229,7 +294,7 @@ pub fn fig_parameters(plan: &Params, ims: &Table) -> Result<Vec<Chart>, StageErr
             title: "Fig. 12(b): mean IM against speed".into(),
             x_label: "speed (km/h)".into(),
             y_label: "mean impact factor".into(),
-            series: bs,
+            series: b,
             x_ticks: Some(speeds.clone()),
             ..Default::default()
         },
@@ -237,12 +302,46 @@ pub fn fig_parameters(plan: &Params, ims: &Table) -> Result<Vec<Chart>, StageErr
             title: "Fig. 12(c): mean IM against road class".into(),
             x_label: "road surface condition".into(),
             y_label: "mean impact factor".into(),
-            series: cs,
+            series: c,
             x_categories: Some(classes.iter().map(|c| class_label(c.name())).collect()),
             x_range: Some((-0.5, classes.len() as f64 - 0.5)),
             ..Default::default()
         },
-    ])
+        Chart {
+            title: "(d): (a) per class, both load cases".into(),
+            x_label: "span (m)".into(),
+            y_label: "mean impact factor".into(),
+            series: d,
+            ..Default::default()
+        },
+        Chart {
+            title: "(e): (b) per class, both load cases".into(),
+            x_label: "speed (km/h)".into(),
+            y_label: "mean impact factor".into(),
+            series: e,
+            x_ticks: Some(speeds.clone()),
+            ..Default::default()
+        },
+    ];
+    // One legend for the figure: every labelled series once, and what the bands are.
+    let mut keyed: Vec<Series> = Vec::new();
+    for s in charts.iter().flat_map(|c| c.series.iter()) {
+        if !keyed.iter().any(|k| k.label == s.label) {
+            let mut k = s.clone();
+            k.band.clear();
+            keyed.push(k);
+        }
+    }
+    // A swatch, not a line: a series whose one interval is unset draws as the band's colour.
+    keyed.push(
+        Series::line(&format!("bands, bars: {level:.0} % bootstrap interval"), vec![(f64::NAN, f64::NAN)], COLORS[7])
+            .with_band(vec![(f64::NAN, f64::NAN)]),
+    );
+    for c in &mut charts {
+        c.series.iter_mut().for_each(|s| s.label.clear());
+    }
+    charts.push(Chart { title: "Fig. 12: key".into(), series: keyed, legend_only: true, ..Default::default() });
+    Ok(charts)
 }
 
 /// The reliability index against road class, one panel per load case: for each design IM the
@@ -294,6 +393,10 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
             ..Default::default()
         });
     }
+    // One legend for the figure, in the first panel: the others draw the same series.
+    for c in charts.iter_mut().skip(1) {
+        c.series.iter_mut().for_each(|s| s.label.clear());
+    }
     Ok(charts)
 }
 
@@ -310,24 +413,59 @@ pub fn fig_modes(deck: &Table, modes: &Table, bridge: u32, shown: usize) -> Resu
             continue;
         }
         let at = |i: usize, j: usize| rows[i * ny + j];
+        // Each element in 2 x 2 cells, their values bilinear in the element's corner values, so
+        // the field reads as a field, not as blocks of the mesh.
+        const SUB: usize = 2;
         let mut cells = Vec::new();
         for i in 0..nx - 1 {
             for j in 0..ny - 1 {
-                let v = (w[at(i, j)] + w[at(i + 1, j)] + w[at(i, j + 1)] + w[at(i + 1, j + 1)]) / 4.0;
-                cells.push((x[at(i, j)], x[at(i + 1, j)], y[at(i, j)], y[at(i, j + 1)], v));
+                let (x0, x1, y0, y1) = (x[at(i, j)], x[at(i + 1, j)], y[at(i, j)], y[at(i, j + 1)]);
+                let (w00, w10, w01, w11) = (w[at(i, j)], w[at(i + 1, j)], w[at(i, j + 1)], w[at(i + 1, j + 1)]);
+                for a in 0..SUB {
+                    for b in 0..SUB {
+                        let (u, v) = ((a as f64 + 0.5) / SUB as f64, (b as f64 + 0.5) / SUB as f64);
+                        let val = w00 * (1.0 - u) * (1.0 - v) + w10 * u * (1.0 - v) + w01 * (1.0 - u) * v + w11 * u * v;
+                        let (xa, xb) = (x0 + (x1 - x0) * a as f64 / SUB as f64, x0 + (x1 - x0) * (a + 1) as f64 / SUB as f64);
+                        let (ya, yb) = (y0 + (y1 - y0) * b as f64 / SUB as f64, y0 + (y1 - y0) * (b + 1) as f64 / SUB as f64);
+                        cells.push((xa, xb, ya, yb, val));
+                    }
+                }
             }
         }
-        let info =
-            (0..modes.height()).find(|&i| mb[i] == bridge as i64 && mm[i] == m).map_or(String::new(), |i| format!(": {:.2} Hz, {}", mf[i], mk[i]));
+        let (along, across) = half_waves(&|i, j| w[at(i, j)], nx, ny);
+        let info = (0..modes.height()).find(|&i| mb[i] == bridge as i64 && mm[i] == m).map_or(String::new(), |i| {
+            let kind = if mk[i] == "other" { String::new() } else { format!("{}, ", mk[i]) };
+            format!(": {:.2} Hz, {kind}{along} x {across} half-waves", mf[i])
+        });
         out.push(Chart {
             title: format!("Bridge {bridge}, mode {m}{info}"),
             x_label: "x along the span (m)".into(),
             y_label: "y across (m)".into(),
             cells,
+            colorbar: Some("w / max |w|".into()),
             ..Default::default()
         });
     }
     Ok(out)
+}
+
+/// A mode's half-waves along the span and across the deck: one more than the sign changes of
+/// the deck field along the line (across, along) where it is largest.
+fn half_waves(w: &dyn Fn(usize, usize) -> f64, nx: usize, ny: usize) -> (usize, usize) {
+    let (mut bi, mut bj, mut big) = (0, 0, -1.0);
+    for i in 0..nx {
+        for j in 0..ny {
+            if w(i, j).abs() > big {
+                (bi, bj, big) = (i, j, w(i, j).abs());
+            }
+        }
+    }
+    // A value below 2 % of the largest is a node, not a sign.
+    let changes = |v: Vec<f64>| {
+        let signs: Vec<bool> = v.into_iter().filter(|x| x.abs() > 0.02 * big).map(|x| x > 0.0).collect();
+        signs.windows(2).filter(|p| p[0] != p[1]).count()
+    };
+    (changes((0..nx).map(|i| w(i, bj)).collect()) + 1, changes((0..ny).map(|j| w(bi, j)).collect()) + 1)
 }
 
 /// A sample road profile per class (replicate 1 of profiles_sample).
@@ -388,8 +526,27 @@ pub fn fig_crossing(history: &Table, case: &str) -> Result<Chart, StageError> {
     })
 }
 
-fn png(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<plot::Picture, StageError> {
-    plot::picture(charts, cols, cell).map_err(|e| StageError::failed(format!("plotting: {e}")))
+/// Each figure's grid: (file stem, columns, one panel's size in pixels, the width it prints
+/// at). One place, for the stage and for the tests that lay the figures out again.
+pub const GRID: [(&str, usize, (u32, u32), Print); 12] = [
+    ("fig06", 1, (900, 520), Print::Single),
+    ("fig07", 3, (560, 380), Print::Double),
+    ("fig08", 3, (560, 380), Print::Double),
+    ("fig09", 1, (900, 520), Print::Single),
+    ("fig10", 3, (560, 380), Print::Double),
+    ("fig11", 3, (560, 380), Print::Double),
+    ("fig12", 3, (560, 420), Print::Double),
+    ("mode_shapes", 2, (640, 330), Print::Double),
+    ("profiles_", 1, (1000, 450), Print::Double),
+    ("crossing_", 1, (1000, 450), Print::Double),
+    ("reliability", 2, (620, 430), Print::Double),
+    ("", 1, (900, 450), Print::Double),
+];
+
+/// The grid of the figure `stem` (a stem GRID does not list gets the last row's).
+pub fn grid(stem: &str) -> (usize, (u32, u32), Print) {
+    let g = GRID.iter().find(|g| g.0 == stem).unwrap_or(&GRID[GRID.len() - 1]);
+    (g.1, g.2, g.3)
 }
 
 /// The slice of the plan this stage reads (its key's `params`).
@@ -401,7 +558,8 @@ impl Stage for Figures {
     type Params = Params;
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
-    const DEPS: &'static [&'static str] = &["modes", "profiles", "coupled", "impact", "distribution", "confidence", "reliability"];
+    /// The report's bootstrap gives Fig. 12's intervals.
+    const DEPS: &'static [&'static str] = &["modes", "profiles", "coupled", "impact", "distribution", "confidence", "reliability", "report"];
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let stat = ctx.table("impact", "static")?;
@@ -411,29 +569,29 @@ impl Stage for Figures {
         let file = |stem: &str| FIGURES.iter().find(|(f, _)| f.starts_with(stem)).map(|(f, _)| f.to_string()).expect("listed in report::FIGURES");
         let mut out = Vec::new();
         // Every figure twice, from one drawing: the PNG and, beside it, the SVG.
-        let mut put = |stem: &str, p: plot::Picture| {
+        let mut put = |stem: &str, charts: Vec<Chart>| -> Result<(), StageError> {
             let f = file(stem);
+            let (cols, cell, print) = grid(stem);
+            let p = plot::picture_at(&charts, cols, cell, print).map_err(|e| StageError::failed(format!("plotting {stem}: {e}")))?;
             out.push(Output { name: format!("{stem}_svg"), bytes: p.svg, publish: Publish::Figures(f.replace(".png", ".svg")) });
             out.push(Output { name: stem.to_string(), bytes: p.png, publish: Publish::Figures(f) });
+            Ok(())
         };
         let all: Vec<u32> = plan.design.main_bridges.clone();
         for &lc in &plan.design.load_cases {
             let (s, i, h) = if lc == 1 { ("fig06", "fig07", "fig08") } else { ("fig09", "fig10", "fig11") };
-            put(s, png(&[fig_static(&stat, lc, &all, plan.response)?], 1, (900, 520))?);
-            put(i, png(&fig_im_speed(plan, &means, lc)?, 3, (560, 380))?);
-            put(h, png(&fig_histograms(plan, &ims, &chi, lc)?, 3, (560, 380))?);
+            put(s, vec![fig_static(&stat, lc, &all, plan.response)?])?;
+            put(i, fig_im_speed(plan, &means, lc)?)?;
+            put(h, fig_histograms(plan, &ims, &chi, lc)?)?;
         }
-        put("fig12", png(&fig_parameters(plan, &ims)?, 3, (560, 420))?);
+        put("fig12", fig_parameters(plan, &ctx.table("report", "bootstrap")?)?)?;
         let b = plan.figures.mode_shapes_bridge;
-        put(
-            "mode_shapes",
-            png(&fig_modes(&ctx.table("modes", &format!("deck_b{b}"))?, &ctx.table("modes", "modes")?, b, plan.figures.modes_shown)?, 2, (640, 330))?,
-        );
-        put("profiles_", png(&[fig_profiles(&ctx.table("profiles", "sample")?)?], 1, (1000, 450))?);
-        put("crossing_", png(&[fig_crossing(&ctx.table("coupled", "history")?, &plan.history_case)?], 1, (1000, 450))?);
+        put("mode_shapes", fig_modes(&ctx.table("modes", &format!("deck_b{b}"))?, &ctx.table("modes", "modes")?, b, plan.figures.modes_shown)?)?;
+        put("profiles_", vec![fig_profiles(&ctx.table("profiles", "sample")?)?])?;
+        put("crossing_", vec![fig_crossing(&ctx.table("coupled", "history")?, &plan.history_case)?])?;
         let rel = ctx.table("reliability", "reliability")?;
         let target = rel.f64s("target_beta")?.first().copied().unwrap_or(f64::NAN);
-        put("reliability", png(&fig_reliability(plan, &rel, target)?, 2, (620, 430))?);
+        put("reliability", fig_reliability(plan, &rel, target)?)?;
         Ok(out)
     }
 }
@@ -490,19 +648,28 @@ mod tests {
             .with("threshold", Column::F64(vec![18.48, 18.48]))
             .with("passes", Column::Bool(vec![true, true]));
         let h = fig_histograms(&Params::of(&plan), &t, &chi, 1).unwrap();
-        assert_eq!(h.len(), 2);
-        for c in &h {
+        assert_eq!(h.len(), 3, "two classes and the key");
+        assert!(h[2].legend_only && h[..2].iter().all(|c| !c.legend_only));
+        for c in &h[..2] {
             let area: f64 = c.bars[0].bins.iter().map(|(a, b, d)| (b - a) * d).sum();
             assert!((area - 1.0).abs() < 1e-12, "density integrates to {area}");
             assert_eq!(c.bars[0].bins.len(), 10);
             assert_eq!(c.series.len(), 1, "the fitted density");
         }
-        let p = fig_parameters(&Params::of(&plan), &t).unwrap();
-        assert_eq!(p.len(), 3);
-        // (b): the mean over bridges and classes at 30 km/h.
+        let boot = crate::stages::bootstrap::Bootstrapped::run(&plan, &crate::stages::bootstrap::Data::new(&t).unwrap()).table();
+        let p = fig_parameters(&Params::of(&plan), &boot).unwrap();
+        assert_eq!(p.len(), 6, "(a)-(e) and the key");
+        // (b): the mean over bridges and classes at 30 km/h, inside its band.
         let at30 = p[1].series[0].points[0];
         let want: f64 = (0..t.height()).filter(|&i| t.f64s("speed_kmh").unwrap()[i] == 30.0).map(|i| t.f64s("im").unwrap()[i]).sum::<f64>() / 24.0;
         assert_eq!(at30.0, 30.0);
         assert!((at30.1 - want).abs() < 1e-12);
+        let (lo, hi) = p[1].series[0].band[0];
+        assert!(lo < at30.1 && at30.1 < hi, "{lo} < {} < {hi}", at30.1);
+        // (e): one line per class; poor above good at every speed.
+        let (good, poor) = (&p[4].series[0], &p[4].series[1]);
+        assert!(good.points.iter().zip(&poor.points).all(|(g, q)| g.1 < q.1));
+        // One legend: only the key panel has labels.
+        assert!(p[..5].iter().all(|c| c.series.iter().all(|s| s.label.is_empty())) && p[5].legend_only);
     }
 }

@@ -4,7 +4,7 @@
 //! ```text
 //! modes ──┐
 //!         ├─> coupled ──┐
-//! profiles┘             ├─> impact -> distribution -> confidence -> figures, report
+//! profiles┘             ├─> impact -> distribution -> confidence -> report -> figures
 //!            response ──┘  (another response than the paper's: `[response] kind`)
 //! ```
 //!
@@ -42,8 +42,8 @@ pub fn pipeline() -> Pipeline<Plan> {
         wire(distribution::Distribution, distribution::params, &prints),
         wire(confidence::Confidence, confidence::params, &prints),
         wire(reliability::Reliability, reliability::params, &prints),
-        wire(figures::Figures, figures::params, &prints),
         wire(report::Report, report::params, &prints),
+        wire(figures::Figures, figures::params, &prints),
     ])
     .expect("the study's DAG is well formed")
 }
