@@ -513,7 +513,7 @@ pub fn scale(w: u32, print: Print) -> f64 {
 
 /// The canvas a grid of `cols` columns of `cell` pixels is drawn on, in drawing units, with the
 /// picture's size in pixels and the scale between them.
-fn canvas(n: usize, cols: usize, cell: (u32, u32), print: Print) -> ((u32, u32), (u32, u32), usize, usize, f64) {
+pub(crate) fn canvas(n: usize, cols: usize, cell: (u32, u32), print: Print) -> ((u32, u32), (u32, u32), usize, usize, f64) {
     let cols = cols.clamp(1, n.max(1));
     let rows = n.div_ceil(cols).max(1);
     let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);

@@ -130,11 +130,7 @@ fn key<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>) -> Re
 /// text prints at 6 pt or more at the full text width (`super::scale`).
 pub fn picture(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<super::Picture, PlotError> {
     super::init();
-    let cols = cols.clamp(1, panels.len().max(1));
-    let rows = panels.len().div_ceil(cols).max(1);
-    let px = (cell.0 * cols as u32, cell.1 * rows as u32);
-    let s = super::scale(px.0, super::Print::Double);
-    let (w, body) = ((px.0 as f64 / s).floor() as u32, (px.1 as f64 / s).floor() as u32);
+    let ((w, body), px, rows, cols, s) = super::canvas(panels.len(), cols, cell, super::Print::Double);
     let h = body + KEY_HEIGHT;
     let mut svg = String::new();
     {

@@ -669,6 +669,19 @@ mod tests {
         // (e): one line per class; poor above good at every speed.
         let (good, poor) = (&p[4].series[0], &p[4].series[1]);
         assert!(good.points.iter().zip(&poor.points).all(|(g, q)| g.1 < q.1));
+        // Ticks at the simulated speeds and at the integer girders, never between them.
+        let speeds = Some(plan.design.speeds_kmh.clone());
+        assert_eq!(p[1].x_ticks, speeds);
+        assert_eq!(p[4].x_ticks, speeds);
+        let stat = Table::new()
+            .with("bridge", Column::I64(vec![1; 5]))
+            .with("load_case", Column::I64(vec![1; 5]))
+            .with("girder", Column::I64((1..=5).collect()))
+            .with("rs_m", Column::F64(vec![1e-3; 5]));
+        let f6 = fig_static(&stat, 1, &[1], ResponseKind::MidspanDeflection).unwrap();
+        assert_eq!(f6.x_ticks, Some(vec![1.0, 2.0, 3.0, 4.0, 5.0]));
+        let labels: Vec<String> = f6.x_ticks.unwrap().iter().map(|t| plot::tick(*t)).collect();
+        assert_eq!(labels, ["1", "2", "3", "4", "5"]);
         // One legend: only the key panel has labels.
         assert!(p[..5].iter().all(|c| c.series.iter().all(|s| s.label.is_empty())) && p[5].legend_only);
     }
