@@ -128,7 +128,13 @@ fn with_interval(s: &str) -> Option<[(f64, f64); 3]> {
 }
 
 fn near(what: &str, printed: (f64, f64), exact: f64) {
-    let ok = if printed.0.is_infinite() || exact.is_infinite() { printed.0 == exact } else { (printed.0 - exact).abs() <= printed.1 };
+    let ok = if printed.0.is_nan() || exact.is_nan() {
+        printed.0.is_nan() && exact.is_nan()
+    } else if printed.0.is_infinite() || exact.is_infinite() {
+        printed.0 == exact
+    } else {
+        (printed.0 - exact).abs() <= printed.1
+    };
     assert!(ok, "{what}: the page prints {} (+- {:e}), verification.parquet holds {exact}", printed.0, printed.1);
 }
 
@@ -163,6 +169,15 @@ fn the_committed_index_html_loads_clean_shows_every_figure_and_its_tables_equal_
         .eval("[...document.querySelectorAll('a[href^=\"#\"]')].map(a => a.getAttribute('href')).filter(h => !document.getElementById(h.slice(1)))")
         .unwrap();
     assert_eq!(dangling, serde_json::json!([]), "links to anchors the page does not have");
+    // Every other link is the web, or a file that is there.
+    let files = b.eval("[...document.querySelectorAll('a[href]')].map(a => a.href).filter(h => h.startsWith('file:')).map(h => decodeURIComponent(new URL(h).pathname))").unwrap();
+    let files: Vec<String> = files.as_array().unwrap().iter().map(|f| f.as_str().unwrap().to_string()).collect();
+    assert!(files.len() > 10, "{files:?}");
+    for f in &files {
+        assert!(Path::new(f).exists(), "the page links {f}, which is not there");
+    }
+    let schemes = b.eval("[...document.querySelectorAll('a[href]')].map(a => new URL(a.href).protocol).filter(p => !['file:', 'http:', 'https:', 'mailto:'].includes(p))").unwrap();
+    assert_eq!(schemes, serde_json::json!([]), "links of another scheme (javascript: ...)");
 
     // The check tables: one row per row of verification.parquet, anchored at it, every number
     // within its printed precision, the same verdict.
@@ -194,6 +209,7 @@ fn the_committed_index_html_loads_clean_shows_every_figure_and_its_tables_equal_
             near(&format!("row {n} {what}"), p, x);
         }
         assert_eq!(cell(7), verdict[n], "row {n}");
+        assert_eq!(class(6), "", "row {n}: the rule is no verdict, whatever its last word");
         assert_eq!(class(7), format!("v-{}", verdict[n].to_lowercase()), "row {n}: the verdict's colour");
     }
     assert!(seen.iter().all(|s| *s), "rows of verification.parquet missing from the page");
@@ -253,4 +269,25 @@ fn printed_numbers_carry_their_precision() {
     assert_eq!(printed("inf"), Some((f64::INFINITY, 0.0)));
     assert_eq!(with_interval("3.13 [1.16, 34.54]").map(|x| x[2].0), Some(34.54));
     assert!(printed("x").is_none());
+}
+
+/// The committed pages are the pages of the committed files: a change of the page's code that is
+/// not followed by `repro run all` (or a hand edit of a page) fails here, without a browser.
+#[test]
+fn every_committed_index_html_is_the_page_of_the_files_beside_it() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let results = root.join("results");
+    let mut runs = vec![(results.clone(), root.join("figures"))];
+    for e in std::fs::read_dir(&results).unwrap().flatten() {
+        if e.path().join("index.html").exists() {
+            runs.push((e.path(), e.path().join("figures")));
+        }
+    }
+    assert!(runs.len() >= 5, "the paper run and the four measured-road runs: {runs:?}");
+    for (r, f) in runs {
+        let page = repro::site::page(&r, &f).unwrap().unwrap_or_else(|| panic!("{}: no report", r.display()));
+        let committed = std::fs::read_to_string(r.join("index.html")).unwrap();
+        assert!(committed == page, "{}: not the page of the files beside it (`repro run all` writes it)", r.join("index.html").display());
+        assert_eq!(repro::site::check(&r), None);
+    }
 }

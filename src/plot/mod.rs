@@ -405,8 +405,12 @@ fn draw_at<DB: DrawingBackend>(
     }
     // Bands first, beneath every line.
     for s in c.series.iter().filter(|s| !s.band.is_empty() && !s.points_only) {
-        let outline: Vec<(f64, f64)> = s.band_edges().map(|e| e.1).chain(s.band_edges().rev().map(|e| e.0)).filter(|p| p.1.is_finite()).collect();
-        chart.draw_series(std::iter::once(Polygon::new(outline, s.color.mix(0.18).filled()))).map_err(|x| e(&x))?;
+        // One polygon per run of finite intervals: a gap in the data is a gap in the band.
+        let edges: Vec<_> = s.band_edges().collect();
+        for run in edges.split(|(lo, hi)| !(lo.0.is_finite() && lo.1.is_finite() && hi.1.is_finite())).filter(|r| r.len() > 1) {
+            let outline: Vec<(f64, f64)> = run.iter().map(|e| e.1).chain(run.iter().rev().map(|e| e.0)).collect();
+            chart.draw_series(std::iter::once(Polygon::new(outline, s.color.mix(0.18).filled()))).map_err(|x| e(&x))?;
+        }
     }
     for s in &c.series {
         let color = s.color;
@@ -414,7 +418,7 @@ fn draw_at<DB: DrawingBackend>(
         if s.points_only {
             // Error bars, with caps a few pixels wide.
             let thin = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 1 };
-            for (lo, hi) in s.band_edges() {
+            for (lo, hi) in s.band_edges().filter(|(lo, hi)| lo.0.is_finite() && lo.1.is_finite() && hi.1.is_finite()) {
                 chart.draw_series(std::iter::once(PathElement::new(vec![lo, hi], thin))).map_err(|x| e(&x))?;
                 for end in [lo, hi] {
                     let (px, py) = chart.backend_coord(&end);
@@ -714,6 +718,30 @@ mod tests {
                 assert!((widest as f64) < space, "{text}: a gap of {widest} px, the space is {space:.1} px");
             }
         }
+    }
+
+    #[test]
+    fn no_text_is_drawn_smaller_than_the_smallest_font_the_print_size_is_made_for() {
+        // `scale` makes SMALLEST_FONT print at 6 pt: a smaller literal size would print smaller.
+        let mut sizes = 0;
+        for (file, src) in [("mod.rs", include_str!("mod.rs")), ("tornado.rs", include_str!("tornado.rs"))] {
+            for (i, _) in src.match_indices("(\"sans-serif\", ") {
+                let rest = &src[i + "(\"sans-serif\", ".len()..];
+                let size = rest.split(')').next().unwrap().trim();
+                if size.starts_with("FontStyle") {
+                    continue; // the font's registration, not a size
+                }
+                // A literal, or the legend's constant plus what is added to it.
+                let v: f64 =
+                    size.split('+').map(str::trim).map(|t| if t == "LEGEND_FONT" { LEGEND_FONT } else { t.parse().unwrap_or(f64::NAN) }).sum();
+                sizes += 1;
+                assert!(
+                    v >= SMALLEST_FONT,
+                    "{file}: text drawn at {size} = {v}, below SMALLEST_FONT {SMALLEST_FONT} (or a size this test cannot read)"
+                );
+            }
+        }
+        assert!(sizes >= 10, "{sizes} text sizes found");
     }
 
     #[test]

@@ -18,10 +18,25 @@ pub const VERDICTS: [(&str, &str); 7] = [
     ("shown", "v-shown"),
 ];
 
-/// The class of a cell whose text ends in a verdict ("9.32 [3.11, 11.48], agrees"), if any.
+/// The class of a cell that is a verdict ("agrees") or ends in one after a comma ("9.32 [3.11,
+/// 11.48], agrees"), if any; a sentence that merely ends in the word ("across 18.48:
+/// inconclusive") is not a verdict.
 pub fn verdict_class(text: &str) -> Option<&'static str> {
-    let last = text.trim().rsplit([' ', ',']).next().unwrap_or("");
+    let t = text.trim();
+    let last = t.rsplit_once(", ").map_or(t, |(_, v)| v);
     VERDICTS.iter().find(|(v, _)| *v == last).map(|(_, c)| *c)
+}
+
+/// Whether a link may stay a link: a page anchor, a web or mail address, or a relative path
+/// `exists` finds; any other scheme (`javascript:` ...) or a file that is not there is text.
+fn keeps(url: &str, exists: &dyn Fn(&str) -> bool) -> bool {
+    if url.starts_with('#') {
+        return true;
+    }
+    match url.split_once(':') {
+        Some((scheme, _)) if !scheme.contains('/') => ["http", "https", "mailto"].contains(&scheme),
+        _ => exists(url.split('#').next().unwrap_or(url)),
+    }
 }
 
 /// A heading's anchor: its words in lower case joined by '-', with a prefix that keeps the
@@ -48,18 +63,22 @@ pub fn escape(s: &str) -> String {
 }
 
 /// The HTML of `md`. `prefix` starts every heading anchor; a link whose target's file name is a
-/// key of `anchors` goes to that anchor instead. Markdown's own HTML is shown as text: nothing
-/// of a document runs in the page. The first heading level is shifted by `shift` (a study's
-/// "#" title becomes an "h2" under the page's).
-pub fn to_html(md: &str, prefix: &str, anchors: &BTreeMap<String, String>, shift: u8) -> String {
+/// key of `anchors` goes to that anchor instead, and a link `keeps` refuses is its text alone.
+/// Markdown's own HTML is shown as text: nothing of a document runs in the page. The first
+/// heading level is shifted by `shift` (a study's "#" title becomes an "h2" under the page's).
+pub fn to_html(md: &str, prefix: &str, anchors: &BTreeMap<String, String>, shift: u8, exists: &dyn Fn(&str) -> bool) -> String {
+    let mut kept: Vec<bool> = Vec::new();
     let events: Vec<Event> = Parser::new_ext(md, Options::ENABLE_TABLES)
-        .map(|e| match e {
-            Event::Html(s) | Event::InlineHtml(s) => Event::Text(s),
+        .filter_map(|e| match e {
+            Event::Html(s) | Event::InlineHtml(s) => Some(Event::Text(s)),
             Event::Start(Tag::Link { link_type, dest_url, title, id }) => {
                 let dest_url = retarget(&dest_url, anchors).map_or(dest_url, CowStr::from);
-                Event::Start(Tag::Link { link_type, dest_url, title, id })
+                let keep = keeps(&dest_url, exists);
+                kept.push(keep);
+                keep.then_some(Event::Start(Tag::Link { link_type, dest_url, title, id }))
             }
-            e => e,
+            Event::End(pulldown_cmark::TagEnd::Link) => kept.pop().unwrap_or(true).then_some(e),
+            e => Some(e),
         })
         .collect();
     let mut out = String::new();
@@ -172,6 +191,8 @@ fn table(events: &[Event]) -> String {
         }
     }
     let numbered = head.first().is_some_and(|(t, _)| t == "row");
+    // A table with a verdict column is coloured there only (its rule column speaks of verdicts).
+    let verdict_column = head.iter().position(|(t, _)| t == "verdict");
     let mut s = String::from("<div class=\"table\"><table>\n<thead><tr>");
     for (_, h) in &head {
         s += &format!("<th>{h}</th>");
@@ -183,8 +204,8 @@ fn table(events: &[Event]) -> String {
             _ => String::new(),
         };
         s += &format!("<tr{id}>");
-        for (text, h) in &r {
-            match verdict_class(text) {
+        for (k, (text, h)) in r.iter().enumerate() {
+            match verdict_class(text).filter(|_| verdict_column.is_none_or(|v| v == k)) {
                 Some(c) => s += &format!("<td class=\"{c}\">{h}</td>"),
                 None => s += &format!("<td>{h}</td>"),
             }
@@ -202,7 +223,7 @@ mod tests {
     fn verdict_cells_are_coloured_check_rows_anchored_and_links_retargeted() {
         let md = "# Title one\n\nSee [Fig. 8](../figures/fig08.png) and [x](other.md).\n\n| row | check | verdict |\n|---|---|---|\n| 3 | a <b> | 9.3 [1, 2], agrees |\n| 4 | c | FAIL |\n";
         let anchors = BTreeMap::from([("fig08.png".to_string(), "fig-fig08".to_string())]);
-        let h = to_html(md, "r-", &anchors, 1);
+        let h = to_html(md, "r-", &anchors, 1, &|f| f == "other.md");
         assert!(h.contains("<h2 id=\"r-title-one\">Title one</h2>"), "{h}");
         assert!(h.contains("href=\"#fig-fig08\""), "{h}");
         assert!(h.contains("href=\"other.md\""), "{h}");
@@ -212,7 +233,25 @@ mod tests {
         // The document's own HTML is text, not markup.
         assert!(h.contains("a &lt;b&gt;"), "{h}");
         // A table without a `row` column has no anchors; "disagrees" is no verdict.
-        let t = to_html("| a | b |\n|---|---|\n| 1 | disagrees |\n", "", &BTreeMap::new(), 0);
+        let t = to_html("| a | b |\n|---|---|\n| 1 | disagrees |\n", "", &BTreeMap::new(), 0, &|_| true);
         assert!(!t.contains("id=\"check-") && !t.contains("class=\"v-"), "{t}");
+        // A rule that ends in a verdict word is no verdict; in a table with a verdict column
+        // only that column is coloured.
+        let t = to_html(
+            "| rule | verdict |\n|---|---|\n| across 18.48: inconclusive | agrees |\n| x | inconclusive |\n",
+            "",
+            &BTreeMap::new(),
+            0,
+            &|_| true,
+        );
+        assert_eq!(t.matches("class=\"v-").count(), 2, "{t}");
+        assert!(t.contains("<td>across 18.48: inconclusive</td>"), "{t}");
+        // A script link, or a file that is not there, is text.
+        let t = to_html("[a](javascript:alert(1)) [b](gone.md) [c](https://doi.org/x) [d](#top)", "", &BTreeMap::new(), 0, &|_| false);
+        assert!(
+            !t.contains("javascript") && !t.contains("gone.md") && t.contains("href=\"https://doi.org/x\"") && t.contains("href=\"#top\""),
+            "{t}"
+        );
+        assert!(t.contains("a") && t.contains("b"), "the text stays: {t}");
     }
 }

@@ -52,11 +52,24 @@ pub fn write(results: &Path, figures: &Path) -> anyhow::Result<Option<PathBuf>> 
     Ok(Some(path))
 }
 
-/// Why the page in `results` is not the page of the files beside it, if it is not: it was made
-/// from another manifest or another study file (or that file is gone).
+/// The files a page is made from besides the run's own: the studies beside it and the manifest
+/// of every run in a sub-directory, by their names relative to `results`, in a fixed order.
+fn sources_now(results: &Path) -> Vec<String> {
+    let mut now: Vec<String> = vec!["manifest.json".into()];
+    now.extend(STUDIES.iter().map(|s| s.0.to_string()).filter(|f| results.join(f).exists()));
+    now.extend(run_dirs(results).iter().filter_map(|d| d.file_name()).map(|n| format!("{}/manifest.json", n.to_string_lossy())));
+    now
+}
+
+/// Why the page in `results` is not the page of the files beside it, if it is not: it is
+/// missing where a report is published, or was made from another manifest, study file or
+/// sub-directory run (or from one that is gone).
 pub fn check(results: &Path) -> Option<String> {
-    let page = std::fs::read_to_string(results.join(INDEX)).ok()?;
     let index = results.join(INDEX);
+    let Ok(page) = std::fs::read_to_string(&index) else {
+        let reported = std::fs::read_to_string(results.join("manifest.json")).is_ok_and(|m| m.contains("REPORT.md\""));
+        return reported.then(|| format!("{}: missing beside a published report (`repro run` writes it)", index.display()));
+    };
     let mut built: Vec<(String, String)> = Vec::new();
     for line in page.lines().take_while(|l| !l.starts_with("<body")) {
         if let Some(rest) = line.strip_prefix("<meta name=\"repro-source\" content=\"") {
@@ -68,8 +81,7 @@ pub fn check(results: &Path) -> Option<String> {
     if !built.iter().any(|(f, _)| f == "manifest.json") {
         return Some(format!("{}: records no manifest.json it was made from (not written by this repro?)", index.display()));
     }
-    let mut now: Vec<String> = vec!["manifest.json".into()];
-    now.extend(STUDIES.iter().map(|s| s.0.to_string()).filter(|f| results.join(f).exists()));
+    let now = sources_now(results);
     for f in &now {
         if !built.iter().any(|(b, _)| b == f) {
             return Some(format!("{}: made before {f} was written: a mixed set (`repro run` writes it anew)", index.display()));
@@ -99,7 +111,9 @@ fn published<'m>(manifest: &'m Manifest, results: &Path, figures: &Path, name: &
     Some((rec, bytes))
 }
 
-fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
+/// The page of the published set in `results` and `figures` (what `write` writes); `None` when
+/// no report is published there.
+pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
     let Ok(manifest_bytes) = std::fs::read(results.join("manifest.json")) else { return Ok(None) };
     let manifest: Manifest =
         serde_json::from_slice(&manifest_bytes).map_err(|e| anyhow::anyhow!("{}: {e}", results.join("manifest.json").display()))?;
@@ -130,8 +144,11 @@ fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
         }
     }
 
-    let mut sources = vec![("manifest.json".to_string(), content_hash(&manifest_bytes))];
-    sources.extend(studies.iter().map(|(md, _, _, _, t)| (md.to_string(), content_hash(t.as_bytes()))));
+    let sources: Vec<(String, String)> = sources_now(results)
+        .into_iter()
+        .map(|f| (content_hash(&std::fs::read(results.join(&f)).unwrap_or_default()), f))
+        .map(|(h, f)| (f, h))
+        .collect();
     let params = &report_rec.params;
     let seed = params.get("seed").map_or("-".into(), Value::to_string);
     let title = report.lines().next().unwrap_or("").trim_start_matches("# ").to_string();
@@ -163,7 +180,8 @@ fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
     s += "<li><a href=\"#open-points\">Open points</a></li>\n<li><a href=\"#cite\">How to cite</a></li>\n</ul></nav>\n<main>\n";
 
     s += "<section id=\"report\">\n";
-    s += &to_html(report.split_once('\n').map_or("", |(_, rest)| rest), "report-", &anchors, 0);
+    let exists = |url: &str| results.join(url).exists();
+    s += &to_html(report.split_once('\n').map_or("", |(_, rest)| rest), "report-", &anchors, 0, &exists);
     s += "</section>\n";
 
     s += "<section id=\"figures\">\n<h2>Figures</h2>\n";
@@ -174,7 +192,7 @@ fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
 
     for (_, png, anchor, by, text) in &studies {
         s += &format!("<section id=\"{anchor}\">\n<p class=\"written-by\">Written by <code>{}</code>.</p>\n", escape(by));
-        s += &to_html(text, &format!("{anchor}-"), &anchors, 1);
+        s += &to_html(text, &format!("{anchor}-"), &anchors, 1, &exists);
         if let Ok(bytes) = std::fs::read(figures.join(png)) {
             s += &figure(&format!("{anchor}-figure"), &format!("figures/{png}"), &bytes, &format!("{to_figures}{png}"));
         }
@@ -191,14 +209,14 @@ fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
                 escape(&r.road),
                 escape(&r.bridges),
                 escape(&r.class),
-                to_html(&r.summary, "", &BTreeMap::new(), 0).trim().trim_start_matches("<p>").trim_end_matches("</p>")
+                to_html(&r.summary, "", &BTreeMap::new(), 0, &|_| false).trim().trim_start_matches("<p>").trim_end_matches("</p>")
             );
         }
         s += "</tbody></table></div>\n</section>\n";
     }
 
     s += "<section id=\"open-points\">\n";
-    s += &to_html(OPEN_POINTS, "open-", &anchors, 1);
+    s += &to_html(OPEN_POINTS, "open-", &anchors, 1, &exists);
     s += "</section>\n";
     s += &format!(
         "<section id=\"cite\">\n<h2>How to cite</h2>\n<p>From <code>CITATION.cff</code>: {}</p>\n<pre>{}</pre>\n</section>\n",
@@ -255,8 +273,8 @@ struct Run {
     summary: String,
 }
 
-/// The runs published in sub-directories of `results` (each with its manifest and report).
-fn measured_runs(results: &Path) -> Vec<Run> {
+/// The sub-directories of `results` that hold a published run (its manifest and report), sorted.
+fn run_dirs(results: &Path) -> Vec<PathBuf> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(results)
         .into_iter()
         .flatten()
@@ -265,7 +283,13 @@ fn measured_runs(results: &Path) -> Vec<Run> {
         .filter(|p| p.join("REPORT.md").is_file() && p.join("manifest.json").is_file())
         .collect();
     dirs.sort();
-    dirs.iter()
+    dirs
+}
+
+/// The runs published in sub-directories of `results`.
+fn measured_runs(results: &Path) -> Vec<Run> {
+    run_dirs(results)
+        .iter()
         .filter_map(|d| {
             let manifest: Manifest = serde_json::from_slice(&std::fs::read(d.join("manifest.json")).ok()?).ok()?;
             let rec = manifest.files.iter().find(|(k, _)| k.ends_with("REPORT.md"))?.1;

@@ -193,7 +193,8 @@ pub fn statistics(plan: &Plan, data: &Data, idx: &[usize]) -> Vec<(Key, f64)> {
     };
     for &lc in &lcs {
         for &class in &class_names {
-            for &b in main {
+            // One main bridge is its own group: its row is the group's below (one key, one row).
+            for &b in main.iter().filter(|_| main.len() > 1) {
                 let m = pooled(&|c| c.0 == b && in_lc(c, lc) && in_class(c, class));
                 out.push((key("mean_im", &b.to_string(), lc as i64, f64::NAN, class, ""), m));
             }

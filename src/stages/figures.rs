@@ -175,7 +175,6 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
         });
     }
     if !out.is_empty() {
-        let level = plan.statistics.level * 100.0;
         let key = vec![
             Series::line("simulated impact factors (density)", vec![(f64::NAN, f64::NAN)], COLORS[0]).with_band(vec![(f64::NAN, f64::NAN)]),
             Series::line(
@@ -187,15 +186,22 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
                 vec![],
                 COLORS[1],
             ),
-            Series::line(
-                &format!("\u{3c7}\u{b2}: {} equal intervals, {level:.0} % threshold", plan.statistics.intervals),
-                vec![],
-                plotters::style::RGBColor(255, 255, 255),
-            ),
+            Series::line(&chi_square_method(&plan.statistics), vec![], plotters::style::RGBColor(255, 255, 255)),
         ];
         out.push(Chart { title: format!("Fig. {fig}: key"), series: key, legend_only: true, ..Default::default() });
     }
     Ok(out)
+}
+
+/// The chi-square test as configured, in words for a key: the intervals, their merging, the
+/// threshold's level.
+fn chi_square_method(st: &StatisticsPlan) -> String {
+    let scheme = match st.interval_scheme {
+        crate::stats::Intervals::EqualWidth => "equal-width",
+        crate::stats::Intervals::EqualProbability => "equal-probability",
+    };
+    let merged = if st.min_expected > 0.0 { format!(", merged below {} expected", st.min_expected) } else { String::new() };
+    format!("\u{3c7}\u{b2}: {} {scheme} intervals{merged}, {:.0} % threshold", st.intervals, st.level * 100.0)
 }
 
 /// A mean IM of Fig. 12 with its bootstrap interval (`stages::bootstrap`, statistic `mean_im`):
