@@ -61,6 +61,23 @@ fn sources_now(results: &Path) -> Vec<String> {
     now
 }
 
+/// The hash a page records of a file it is made from. A manifest names its files by the path
+/// they were published under (absolute for a cluster's run): it is hashed with each record
+/// named by its file name alone, so the same set published elsewhere gives the same page.
+fn source_hash(name: &str, bytes: &[u8]) -> String {
+    if !name.ends_with("manifest.json") {
+        return content_hash(bytes);
+    }
+    match serde_json::from_slice::<Manifest>(bytes) {
+        Ok(m) => {
+            let by_file: BTreeMap<String, &crate::engine::publish::FileRecord> =
+                m.files.iter().map(|(k, r)| (Path::new(k).file_name().map_or(k.clone(), |f| f.to_string_lossy().into_owned()), r)).collect();
+            content_hash(&serde_json::to_vec(&by_file).unwrap_or_default())
+        }
+        Err(_) => content_hash(bytes),
+    }
+}
+
 /// Why the page in `results` is not the page of the files beside it, if it is not: it is
 /// missing where a report is published, or was made from another manifest, study file or
 /// sub-directory run (or from one that is gone).
@@ -89,7 +106,7 @@ pub fn check(results: &Path) -> Option<String> {
     }
     for (file, hash) in &built {
         match std::fs::read(results.join(file)) {
-            Ok(b) if content_hash(&b) == *hash => {}
+            Ok(b) if source_hash(file, &b) == *hash => {}
             Ok(_) => {
                 return Some(format!(
                     "{}: made from another {file} than the one beside it: a mixed set (`repro run` writes it anew)",
@@ -146,7 +163,7 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
 
     let sources: Vec<(String, String)> = sources_now(results)
         .into_iter()
-        .map(|f| (content_hash(&std::fs::read(results.join(&f)).unwrap_or_default()), f))
+        .map(|f| (source_hash(&f, &std::fs::read(results.join(&f)).unwrap_or_default()), f))
         .map(|(h, f)| (f, h))
         .collect();
     let params = &report_rec.params;
@@ -350,6 +367,17 @@ mod tests {
         assert!(c.contains("Engineering Structures 32, 21-31"), "{c}");
         // CITATION.cff's version is the package's: one of them was not bumped otherwise.
         assert!(c.ends_with(&format!("version {}.", env!("CARGO_PKG_VERSION"))), "{c}");
+    }
+
+    #[test]
+    fn a_manifest_is_hashed_by_its_files_not_where_they_were_published() {
+        let m = |prefix: &str, hash: &str| {
+            format!("{{\"files\":{{\"{prefix}results/a.parquet\":{{\"stage\":\"s\",\"key\":\"k\",\"hash\":\"{hash}\",\"params\":null,\"crate_version\":\"0.1.0\"}}}}}}")
+        };
+        let here = source_hash("manifest.json", m("", "h1").as_bytes());
+        assert_eq!(here, source_hash("manifest.json", m("/tmp/cluster/run/", "h1").as_bytes()), "the same set published elsewhere");
+        assert_ne!(here, source_hash("manifest.json", m("", "h2").as_bytes()), "another file's content");
+        assert_ne!(here, content_hash(m("", "h1").as_bytes()), "a manifest is read, not hashed as bytes");
     }
 
     #[test]
