@@ -178,10 +178,20 @@ fn charts(u: &measured::Uniform, ir: &iri::Iri, cl: &classify::Classification, n
     let line =
         |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> { (0..=40).map(|i| lo * (hi / lo).powf(i as f64 / 40.0)).map(|x| (lg(x), lg(f(x)))).collect() };
     let mut series = vec![Series::line("Welch PSD", psd, COLORS[0])];
-    // ISO 8608 class boundaries (w = 2) between A|B ... G|H.
+    // ISO 8608 class boundaries (w = 2) between A|B ... G|H: one legend row for the seven.
     for i in 0..7 {
         let b = 32e-6 * 4f64.powi(i);
-        let label = format!("ISO {}|{} boundary", classify::ISO_CLASSES[i as usize], classify::ISO_CLASSES[i as usize + 1]);
+        let label = if i == 0 {
+            format!(
+                "ISO 8608 class boundaries, {}|{} (lowest) to {}|{}",
+                classify::ISO_CLASSES[0],
+                classify::ISO_CLASSES[1],
+                classify::ISO_CLASSES[6],
+                classify::ISO_CLASSES[7]
+            )
+        } else {
+            String::new()
+        };
         series.push(Series::line(&label, line(&|x| b * (x / ISO_N0).powi(-2)), COLORS[7]).dashed());
     }
     let fit_pts: Vec<(f64, f64)> =

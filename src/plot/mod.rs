@@ -440,8 +440,13 @@ fn draw_at<DB: DrawingBackend>(
             chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?
         };
         if !s.label.is_empty() {
+            // A dashed series' row shows a dash, a gap and a dash; a solid one, one line.
+            let gap = if s.dashed { 4 } else { 0 };
             anno.label(s.label.as_str()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 })
+                let st = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (8 - gap / 2, 0)], st)
+                    + PathElement::new(vec![(8 + gap / 2, 0), (16, 0)], st)
             });
         }
         if s.markers {
