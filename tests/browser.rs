@@ -156,10 +156,10 @@ fn the_committed_index_html_loads_clean_shows_every_figure_and_its_tables_equal_
     let images = b.eval("[...document.images].map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])").unwrap();
     let images = images.as_array().unwrap();
     assert!(
-        images.len() >= repro::stages::report::FIGURES.len(),
+        images.len() >= repro::stage_statistics::catalogue::FIGURES.len(),
         "{} images, the run alone has {} figures",
         images.len(),
-        repro::stages::report::FIGURES.len()
+        repro::stage_statistics::catalogue::FIGURES.len()
     );
     for i in images {
         assert!(i[1] == true && i[2].as_u64().unwrap_or(0) > 0, "an image is not decoded: {i}");

@@ -708,8 +708,8 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
         let text = String::from_utf8(a.read(&format!("figures/{svg}"))).unwrap();
         // Its print width in millimetres, and its smallest text at least 6 pt there.
         let stem = f.split('_').next().unwrap();
-        let stem = repro::stages::figures::GRID.iter().map(|g| g.0).find(|g| !g.is_empty() && f.starts_with(g)).unwrap_or(stem);
-        let (_, _, print) = repro::stages::figures::grid(stem);
+        let stem = repro::stage_figures::GRID.iter().map(|g| g.0).find(|g| !g.is_empty() && f.starts_with(g)).unwrap_or(stem);
+        let (_, _, print) = repro::stage_figures::grid(stem);
         assert!(text.starts_with(&format!("<svg width=\"{}mm\" height=\"", print.mm())), "{svg}: {}", &text[..80]);
         let view: f64 = text.split("viewBox=\"0 0 ").nth(1).and_then(|r| r.split(' ').next()).and_then(|w| w.parse().ok()).unwrap();
         let smallest_mm = repro::plot::SMALLEST_FONT * print.mm() / view;
@@ -724,7 +724,7 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
 /// code computed (the legend's box against every data pixel), not by eye.
 #[test]
 fn no_legend_covers_data_in_any_figure() {
-    use repro::stages::figures::*;
+    use repro::stage_figures::*;
     let d = Dir::new(SMALL);
     assert_eq!(d.run(&["run", "all"]).code(), 0);
     let plan = repro::plan::Plan::parse(SMALL, std::path::Path::new("pipeline.toml")).unwrap();

@@ -74,69 +74,45 @@ fn the_built_table_is_this_checkouts() {
     }
 }
 
-/// An edit of one crate's file makes stale exactly the stages whose package links that crate.
+/// The rows of ARCHITECTURE.md's table "what an edit reruns": (file, the stages it reruns).
+fn reruns_table() -> Vec<(String, BTreeSet<String>)> {
+    let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
+    let body = text.split("<!-- reruns: begin -->").nth(1).and_then(|t| t.split("<!-- reruns: end -->").next()).expect("the table's markers");
+    body.lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| {
+            let cells: Vec<&str> = l.trim_matches('|').split('|').map(str::trim).collect();
+            let stages = if cells[1] == "none" { BTreeSet::new() } else { cells[1].split(", ").map(str::to_string).collect() };
+            (cells[0].trim_matches('`').to_string(), stages)
+        })
+        .collect()
+}
+
+/// An edit of one crate's file makes stale exactly the stages whose package links that crate:
+/// every row of ARCHITECTURE.md's table, and an edit of the command line, the page or the
+/// plotting reruns no statistics stage.
 #[test]
 fn an_edit_reruns_exactly_the_stages_that_link_the_crate() {
     let f = facts();
     let base = derive(&f, &disk).unwrap();
-    let edited = |file: &'static str| {
+    let edited = |file: &str| {
         let target = root().join(file);
+        assert!(target.exists(), "{file}: no such file (ARCHITECTURE.md's table names it)");
         derive(&f, &move |p: &Path| if p == target { Ok(b"// edited".to_vec()) } else { std::fs::read(p) }).unwrap()
     };
-    let set = |v: &[&'static str]| v.iter().copied().collect::<BTreeSet<_>>();
-    // The road: profiles and coupled (and the statistics, which link everything), not modes.
-    let road = edited("crates/road/src/psd.rs");
-    assert_eq!(
-        stale(&base, &road),
-        set(&["profiles", "coupled", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"])
-    );
-    // The bridge: every stage (the configuration's bridge table links it).
-    assert_eq!(stale(&base, &edited("crates/bridge/src/eigen.rs")), set(&ALL));
-    // The statistics and the application: the statistics stages only.
-    assert_eq!(stale(&base, &edited("crates/stats/src/chisq.rs")), set(&STATISTICS));
-    assert_eq!(stale(&base, &edited("src/cli/show.rs")), set(&STATISTICS));
-    assert_eq!(stale(&base, &edited("data/paper.toml")), set(&STATISTICS));
-    // The vehicle: not modes.
-    assert!(!stale(&base, &edited("crates/vehicle/src/truck.rs")).contains("modes"));
-    // The coupled stage's own file: coupled and the application (which links it).
-    assert_eq!(
-        stale(&base, &edited("crates/stage-coupled/src/lib.rs")),
-        set(&["coupled", "impact", "distribution", "confidence", "reliability", "figures", "report"])
-    );
-    // The response stage's own file: it and the application, not the crossings of `coupled`.
-    assert_eq!(
-        stale(&base, &edited("crates/stage-response/src/lib.rs")),
-        set(&["response", "impact", "distribution", "confidence", "reliability", "figures", "report"])
-    );
-    // Every other crate, as the README's table says.
-    for (file, want) in [
-        ("crates/engine/src/store.rs", ALL.to_vec()),
-        ("crates/rng/src/lib.rs", ALL.to_vec()),
-        (
-            "crates/config/src/design.rs",
-            vec!["profiles", "coupled", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"],
-        ),
-        (
-            "crates/study/src/profile.rs",
-            vec!["profiles", "coupled", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"],
-        ),
-        (
-            "crates/codes/src/lib.rs",
-            vec!["profiles", "coupled", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"],
-        ),
-        (
-            "crates/coupled/src/run.rs",
-            vec!["profiles", "coupled", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"],
-        ),
-        ("crates/plan/src/limits.rs", STATISTICS.to_vec()),
-        ("crates/stage-modes/src/lib.rs", vec!["modes", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"]),
-        ("crates/stage-profiles/src/lib.rs", vec!["profiles", "impact", "distribution", "confidence", "reliability", "figures", "report"]),
-        ("crates/road/Cargo.toml", ALL.to_vec()),
-    ] {
-        assert_eq!(stale(&base, &edited(file)), set(&want), "{file}");
+    let rows = reruns_table();
+    assert!(rows.len() >= 20, "{rows:?}");
+    for (file, want) in &rows {
+        let got: BTreeSet<String> = stale(&base, &edited(file)).into_iter().map(str::to_string).collect();
+        assert_eq!(&got, want, "{file}: ARCHITECTURE.md's table says {want:?}");
+    }
+    // The command line, the page and the plotting rerun no statistics stage.
+    for file in ["src/cli/show.rs", "src/site/mod.rs", "crates/plot/src/lib.rs"] {
+        let stale = stale(&base, &edited(file));
+        assert!(STATISTICS.iter().all(|s| *s == "figures" || !stale.contains(s)), "{file}: {stale:?}");
     }
     // The entry names the file.
-    assert!(road["repro-stage-coupled"].contains_key("file crates/road/src/psd.rs"));
+    assert!(edited("crates/road/src/psd.rs")["repro-stage-coupled"].contains_key("file crates/road/src/psd.rs"));
 }
 
 /// A lockfile change of a crate only the statistics link leaves the crossings fresh.
@@ -145,7 +121,7 @@ fn a_locked_version_of_statrs_reruns_only_the_statistics() {
     let mut f = facts();
     let base = derive(&f, &disk).unwrap();
     let (name, version) =
-        ("name = \"statrs\"\nversion = \"", base["repro"].keys().find_map(|k| k.strip_prefix("crate statrs ")).unwrap().to_string());
+        ("name = \"statrs\"\nversion = \"", base["repro-stage-statistics"].keys().find_map(|k| k.strip_prefix("crate statrs ")).unwrap().to_string());
     let at = f.lock.find(&format!("{name}{version}\"")).expect("statrs is locked");
     let entry_end = f.lock[at..].find("\n\n").map_or(f.lock.len(), |e| at + e);
     let entry = f.lock[at..entry_end].to_string();
@@ -165,7 +141,8 @@ fn a_locked_version_of_statrs_reruns_only_the_statistics() {
     f.lock = f.lock.replacen(&entry, &other, 1);
     let changed = derive(&f, &disk).unwrap();
     assert_eq!(stale(&base, &changed), STATISTICS.iter().copied().collect());
-    assert!(changed["repro"].contains_key("crate statrs 0.19.0") && !changed["repro"].contains_key(&format!("crate statrs {version}")));
+    let stats = &changed["repro-stage-statistics"];
+    assert!(stats.contains_key("crate statrs 0.19.0") && !stats.contains_key(&format!("crate statrs {version}")));
     for pkg in ["repro-stage-modes", "repro-stage-profiles", "repro-stage-coupled"] {
         assert!(!base[pkg].keys().any(|k| k.starts_with("crate statrs")), "{pkg} links statrs");
     }
@@ -264,7 +241,9 @@ fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
     assert!(read.len() >= 14, "dep-info of only {:?}", read.keys());
     let all: usize = read.values().map(Vec::len).sum();
     assert!(
-        all > 100 && read["repro"].contains(&"data/paper.toml".to_string()) && read["repro-road"].contains(&"crates/road/src/psd.rs".to_string()),
+        all > 100
+            && read["repro-stage-statistics"].contains(&"data/paper.toml".to_string())
+            && read["repro-road"].contains(&"crates/road/src/psd.rs".to_string()),
         "{read:?}"
     );
     let table = derive(&facts(), &disk).unwrap();
@@ -273,12 +252,12 @@ fn every_file_rustc_read_for_a_library_is_in_its_fingerprint() {
     // Without the manifest's include, the included file is a miss the check names.
     let mut f = facts();
     for p in f.metadata["packages"].as_array_mut().unwrap() {
-        if p["name"] == "repro" {
+        if p["name"] == "repro" || p["name"] == "repro-stage-statistics" {
             p["metadata"] = serde_json::Value::Null;
         }
     }
     assert_eq!(
         uncovered(&derive(&f, &disk).unwrap(), &read),
-        ["repro: pipeline.toml", "repro: CITATION.cff", "repro: docs/OPEN_POINTS.md", "repro: data/paper.toml"]
+        ["repro: pipeline.toml", "repro: CITATION.cff", "repro: docs/OPEN_POINTS.md", "repro-stage-statistics: data/paper.toml"]
     );
 }

@@ -100,6 +100,27 @@ fn each_layer_depends_only_on_the_layers_below() {
                 "repro-reliability",
                 "repro-rating",
             ],
+            // The statistics read the crossings' tables, never their code: no crossing stage.
+            "repro-stage-statistics" => vec![
+                "repro-bridge",
+                "repro-road",
+                "repro-vehicle",
+                "repro-coupled",
+                "repro-codes",
+                "repro-rng",
+                "repro-digits",
+                "repro-stats",
+                "repro-reliability",
+                "repro-rating",
+                "repro-config",
+                "repro-engine",
+                "repro-study",
+                "repro-plan",
+            ],
+            "repro-plot" => vec![],
+            "repro-stage-figures" => {
+                vec!["repro-road", "repro-codes", "repro-stats", "repro-engine", "repro-study", "repro-plan", "repro-plot", "repro-stage-statistics"]
+            }
             "repro" => return None,
             _ => return Some(Vec::new()),
         })
@@ -125,6 +146,12 @@ fn each_layer_depends_only_on_the_layers_below() {
     for stage in ["repro-stage-modes", "repro-stage-profiles", "repro-stage-coupled", "repro-stage-response"] {
         assert!(!closure(stage).contains("repro-stats"), "{stage} links the statistics");
     }
+    // No stage links the application, and the statistics link no plotting: an edit of the
+    // command line, the page or the plots reruns no statistics stage.
+    for (pkg, _) in ws.iter().filter(|(p, _)| p.as_str() != "repro") {
+        assert!(!closure(pkg).contains("repro"), "{pkg} links the application");
+    }
+    assert!(!closure("repro-stage-statistics").contains("repro-plot"));
     assert!(!closure("repro-stage-modes").contains("repro-road"));
 }
 
@@ -249,4 +276,167 @@ fn each_stage_key_holds_these_fields() {
     // Display names are in no physics key.
     let coupled = pipeline.stage("coupled").unwrap().params_value(&plan).unwrap().to_string();
     assert!(!coupled.contains("HS20-44") && !coupled.contains("tractor"), "{coupled}");
+}
+
+/// A crate's module tree from its `src/` files: each file's module path (`report::checks` for
+/// `src/report/checks.rs`, the root `lib.rs`/`main.rs` the empty path) and its code.
+fn modules(src: &Path) -> Vec<(Vec<String>, String)> {
+    let mut files = Vec::new();
+    rust_files(src, &mut files);
+    files
+        .iter()
+        .filter_map(|f| {
+            let rel = f.strip_prefix(src).ok()?;
+            let mut parts: Vec<String> = rel.with_extension("").components().map(|c| c.as_os_str().to_string_lossy().to_string()).collect();
+            if matches!(parts.last().map(String::as_str), Some("mod" | "lib" | "main")) {
+                parts.pop();
+            }
+            Some((parts, code(&std::fs::read_to_string(f).ok()?)))
+        })
+        .collect()
+}
+
+/// The paths a module's code names: every `use` tree expanded (`use a::{b, c::d}` gives `a::b`
+/// and `a::c::d`) and every `crate::`/`super::` path written inline.
+fn named_paths(code: &str) -> Vec<Vec<String>> {
+    fn expand(tree: &str, prefix: &[String], out: &mut Vec<Vec<String>>) {
+        let tree = tree.trim();
+        if let Some(open) = tree.find('{') {
+            let head: Vec<String> = tree[..open].split("::").map(str::trim).filter(|s| !s.is_empty()).map(str::to_string).collect();
+            let inner = &tree[open + 1..tree.rfind('}').unwrap_or(tree.len())];
+            let (mut depth, mut start) = (0, 0);
+            let mut parts = Vec::new();
+            for (i, ch) in inner.char_indices() {
+                match ch {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => {
+                        parts.push(&inner[start..i]);
+                        start = i + 1;
+                    }
+                    _ => {}
+                }
+            }
+            parts.push(&inner[start..]);
+            let p: Vec<String> = prefix.iter().cloned().chain(head).collect();
+            for part in parts.into_iter().filter(|x| !x.trim().is_empty()) {
+                expand(part, &p, out);
+            }
+        } else {
+            let path = tree.split(" as ").next().unwrap_or(tree);
+            out.push(prefix.iter().cloned().chain(path.split("::").map(str::trim).filter(|s| !s.is_empty()).map(str::to_string)).collect());
+        }
+    }
+    let mut out = Vec::new();
+    for stmt in code.split(';') {
+        let s = stmt.trim_start();
+        let s = s.strip_prefix("pub ").or_else(|| s.strip_prefix("pub(crate) ")).unwrap_or(s);
+        if let Some(tree) = s.strip_prefix("use ") {
+            expand(tree, &[], &mut out);
+        }
+    }
+    for start in ["crate::", "super::"] {
+        for (i, _) in code.match_indices(start) {
+            if i > 0 && code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_' || c == ':') {
+                continue;
+            }
+            let path: String = code[i..].chars().take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':').collect();
+            out.push(path.split("::").filter(|s| !s.is_empty()).map(str::to_string).collect());
+        }
+    }
+    out
+}
+
+/// The module cycles of a crate: the strongly connected components of more than one module of
+/// the graph whose arrows go from a module to every module whose items it names.
+fn module_cycles(mods: &[(Vec<String>, String)]) -> Vec<Vec<String>> {
+    let known: BTreeSet<Vec<String>> = mods.iter().map(|m| m.0.clone()).collect();
+    let resolve = |from: &[String], path: &[String]| -> Option<Vec<String>> {
+        let mut abs: Vec<String> = match path.first().map(String::as_str) {
+            Some("crate") => Vec::new(),
+            Some("super") => from[..from.len().saturating_sub(1)].to_vec(),
+            Some("self") => from.to_vec(),
+            // A relative path starts at a child module of this one, or names nothing of ours.
+            Some(first) if known.contains(&[from, &[first.to_string()]].concat()) => from.to_vec(),
+            _ => return None,
+        };
+        let mut rest = path.iter().skip(usize::from(matches!(path[0].as_str(), "crate" | "super" | "self")));
+        for seg in rest.by_ref() {
+            if seg == "super" {
+                abs.pop();
+                continue;
+            }
+            let next = [abs.as_slice(), std::slice::from_ref(seg)].concat();
+            if known.contains(&next) {
+                abs = next;
+            } else {
+                break;
+            }
+        }
+        Some(abs)
+    };
+    let mut edges: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
+    for (m, text) in mods {
+        for p in named_paths(text) {
+            if let Some(to) = resolve(m, &p) {
+                // A module's own descendants are declared by it, not imported back into it.
+                if to != *m && !(m.is_empty() && to.len() == 1 && p.first().map(String::as_str) != Some("crate")) {
+                    edges.entry(m.clone()).or_default().insert(to);
+                }
+            }
+        }
+    }
+    // Tarjan-free: a module is in a cycle with every module that reaches it and that it reaches.
+    let reach = |a: &Vec<String>| {
+        let (mut seen, mut todo) = (BTreeSet::new(), vec![a.clone()]);
+        while let Some(x) = todo.pop() {
+            for y in edges.get(&x).into_iter().flatten() {
+                if seen.insert(y.clone()) {
+                    todo.push(y.clone());
+                }
+            }
+        }
+        seen
+    };
+    let all: Vec<(Vec<String>, BTreeSet<Vec<String>>)> = known.iter().map(|m| (m.clone(), reach(m))).collect();
+    let mut cycles: BTreeSet<Vec<String>> = BTreeSet::new();
+    for (m, r) in &all {
+        if r.contains(m) {
+            let comp: Vec<String> = all.iter().filter(|(n, rn)| r.contains(n) && rn.contains(m)).map(|(n, _)| n.join("::")).collect();
+            cycles.insert(comp);
+        }
+    }
+    cycles.into_iter().collect()
+}
+
+/// No module of any workspace package imports a module that imports it back (directly or
+/// through others): each file does one job, and the arrows between files point one way.
+#[test]
+fn no_module_cycle_in_any_package() {
+    let mut dirs = vec![root().join("src")];
+    let mut crates: Vec<PathBuf> = std::fs::read_dir(root().join("crates")).unwrap().flatten().map(|e| e.path().join("src")).collect();
+    crates.sort();
+    dirs.extend(crates);
+    let mut found = Vec::new();
+    for d in &dirs {
+        for c in module_cycles(&modules(d)) {
+            found.push(format!("{}: {}", d.display(), c.join(" <-> ")));
+        }
+    }
+    assert!(found.is_empty(), "module cycles: {found:#?}");
+    // The check sees a cycle when there is one: the report imports the sample model; the model
+    // importing the report back is a cycle.
+    let mut stats = modules(&root().join("crates/stage-statistics/src"));
+    let sample = stats.iter_mut().find(|m| m.0 == ["sample"]).unwrap();
+    sample.1.push_str("\nuse crate::report::Report;\n");
+    let cycles = module_cycles(&stats);
+    assert!(cycles.iter().any(|c| c.contains(&"sample".to_string()) && c.contains(&"report".to_string())), "{cycles:?}");
+    // And through a `super::` path and a use group.
+    let toy = vec![
+        (vec![], String::new()),
+        (vec!["a".to_string()], "use crate::{b::{Thing}, c};".to_string()),
+        (vec!["b".to_string()], "fn f() { super::a::g() }".to_string()),
+        (vec!["c".to_string()], String::new()),
+    ];
+    assert_eq!(module_cycles(&toy), vec![vec!["a".to_string(), "b".to_string()]]);
 }

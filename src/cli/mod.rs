@@ -325,7 +325,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
         }
         Command::Rate { bridge, class, profile, load_case, share } => {
             let plan = load_plan(&cli.config)?;
-            let share = if share == "aashto" { crate::stages::girder::Share::Aashto } else { crate::stages::girder::Share::FiniteElement };
+            let share = if share == "aashto" { crate::rating::girder::Share::Aashto } else { crate::rating::girder::Share::FiniteElement };
             rate::rate_cmd(
                 &plan,
                 &cli.config,

@@ -4,7 +4,7 @@
 //! class. A profile goes through `repro road`'s class estimate (its PSD fit under
 //! `road.convention`) to its class. Prints one JSON line; on a terminal, a table after it.
 //!
-//! The girder and its loads are the reliability stage's ([`crate::stages::girder`]); the
+//! The girder and its loads are the reliability stage's ([`crate::rating::girder`]); the
 //! capacity is the bridge's `moment_capacity_knm` when given, otherwise the girder designed to
 //! exactly meet Strength I with `rating.designed_with`.
 
@@ -16,10 +16,10 @@ use serde_json::json;
 use super::usage;
 use crate::engine::{Mode, Store, Table, Walk};
 use crate::plan::{DesignIm, Plan};
+use crate::rating::girder::{governing, Share};
 use crate::rating::lrfr::{designed_resistance, rate};
 use crate::road::RoadClass;
-use crate::stages::girder::{governing, Share};
-use crate::stages::reliability::design_im;
+use crate::stage_statistics::reliability::design_im;
 
 /// What `repro rate` is asked.
 pub struct Args<'a> {
@@ -97,7 +97,8 @@ pub fn rate_cmd(plan: &Plan, cfg: &Path, store: &Store, a: &Args) -> anyhow::Res
     for lc in cases {
         let centres: Vec<f64> = plan.coupled.lane_centres_m.iter().take(lc as usize).copied().collect();
         let loads =
-            governing(b, a.share, data.as_ref(), &truck, &centres, &r.wearing, plan.vehicle.truck.gravity_m_s2).map_err(anyhow::Error::msg)?;
+            governing(b, a.share, data.as_ref().map(|d| (&d.mesh, &d.influence[..])), &truck, &centres, &r.wearing, plan.vehicle.truck.gravity_m_s2)
+                .map_err(anyhow::Error::msg)?;
         let (rn, from) = match b.moment_capacity_knm {
             Some(c) => (c, "given".to_string()),
             None => {

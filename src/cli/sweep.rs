@@ -31,8 +31,9 @@ use super::{usage, Exit};
 use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::plan::compose::{at_path, compose};
 use crate::plan::Plan;
-use crate::stages::report::CLASSES;
-use crate::stages::trends::{CLEAR, TEST_LEVEL};
+use crate::stage_statistics::paper::CLASS_COLUMNS;
+use crate::stage_statistics::sample::{Data, Statistic};
+use crate::stage_statistics::trends::{CLEAR, TEST_LEVEL};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -162,7 +163,7 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
     }
     // Extreme-I's verdicts cell by cell against the paper's Tables 3-4 (its threshold 18.48).
     let (lc, class, thr) = (chi.i64s("load_case")?, chi.strs("road_class")?, chi.f64s("threshold")?);
-    let (chi2, paper) = (chi.f64s("chi2")?, crate::stages::paper::published());
+    let (chi2, paper) = (chi.f64s("chi2")?, crate::stage_statistics::paper::published());
     let matches = (0..chi.height())
         .filter(|&i| dist[i] == "extreme-i")
         .filter(|&i| {
@@ -190,7 +191,7 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
     ));
     let ims = get("impact_factors")?;
     let (b, l, c, im) = (ims.i64s("bridge")?, ims.i64s("load_case")?, ims.strs("road_class")?, ims.f64s("im")?);
-    for class in CLASSES.iter().rev() {
+    for class in class_names().iter().rev() {
         let v: Vec<f64> = (0..ims.height())
             .filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32)) && (l[i] == 1 || l[i] == 2) && c[i] == *class)
             .map(|i| im[i])
@@ -213,25 +214,25 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
         (0..st.height()).filter(|&i| gov[i] && pg[i] > 0 && g[i] == pg[i]).count() as f64,
     ));
     // The trends, as the report computes them (`stages::trends`), without the bootstrap.
-    let data = crate::stages::bootstrap::Data::new(ims)?;
+    let data = Data::new(ims)?;
     let cases = data.observed();
-    let main = crate::stages::distribution::label(&plan.design.main_bridges);
-    let trend = crate::stages::trends::statistics(plan, &cases, &main);
+    let main = crate::stage_statistics::distribution::label(&plan.design.main_bridges);
+    let trend = crate::stage_statistics::trends::statistics(plan, &cases, &main);
     let stat =
-        |name: &str| trend.iter().find(|(k, _)| k.statistic == name && k.road_class.is_empty() && k.speed_kmh.is_nan()).map_or(f64::NAN, |x| x.1);
-    let p = crate::stages::trends::speed_tests(plan, &cases).into_iter().find(|t| t.0.is_empty()).map_or(f64::NAN, |t| t.2);
-    out.push(("speed: max/min of the normalised case-mean curve".into(), stat("speed_ratio")));
+        |s: Statistic| trend.iter().find(|(k, _)| k.statistic == s && k.road_class.is_none() && k.speed_kmh.is_none()).map_or(f64::NAN, |x| x.1);
+    let p = crate::stage_statistics::trends::speed_tests(plan, &cases).into_iter().find(|t| t.class.is_none()).map_or(f64::NAN, |t| t.p);
+    out.push(("speed: max/min of the normalised case-mean curve".into(), stat(Statistic::SpeedRatio)));
     out.push(("speed: permutation p of no speed effect".into(), p));
-    out.push(("span: shortest bridge over the first past 16.76 m".into(), stat("span_drop")));
-    out.push(("span: relative change past 16.76 m".into(), stat("span_change")));
-    out.push(("span: share of cells where the shortest bridge is largest".into(), stat("shortest_largest_share")));
+    out.push(("span: shortest bridge over the first past 16.76 m".into(), stat(Statistic::SpanDrop)));
+    out.push(("span: relative change past 16.76 m".into(), stat(Statistic::SpanChange)));
+    out.push(("span: share of cells where the shortest bridge is largest".into(), stat(Statistic::ShortestLargestShare)));
     // The reliability index (stage `reliability`, Monte Carlo, finite-element share): its range
     // over the classes' bridge means per design IM, and its lowest value.
     let rel = get("reliability")?;
     let (k, sh, cl, beta) = (rel.strs("design_im")?, rel.strs("share")?, rel.strs("road_class")?, rel.f64s("beta_mc")?);
     for (kind, label) in [("aashto-lrfd", "AASHTO LRFD 0.33"), ("proposed", "Eq. (11)")] {
         let fe = |i: usize| k[i] == kind && sh[i] == "finite-element";
-        let means: Vec<f64> = CLASSES
+        let means: Vec<f64> = class_names()
             .iter()
             .filter_map(|c| {
                 let v: Vec<f64> = (0..rel.height()).filter(|&i| fe(i) && cl[i] == *c).map(|i| beta[i]).collect();
@@ -252,7 +253,7 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
 /// thresholds, `stages::trends`, on the point estimates).
 pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
     let v = |prefix: &str| m.iter().find(|(k, _)| k.starts_with(prefix)).map_or(f64::NAN, |x| x.1);
-    let classes: Vec<f64> = CLASSES.iter().rev().map(|c| v(&format!("mean IM, {c}"))).collect();
+    let classes: Vec<f64> = class_names().iter().rev().map(|c| v(&format!("mean IM, {c}"))).collect();
     vec![
         ("Extreme-I fits best of the three", v("extreme-i passes") > v("log-normal passes") && v("extreme-i passes") > v("normal passes")),
         ("the proposed IM holds at 94 % or more (Table 5)", v("Table 5 confidence, min") >= 0.94),
@@ -278,7 +279,7 @@ pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
 type Departure = (&'static str, &'static str, String, Box<dyn Fn(f64, f64) -> bool>, Box<dyn Fn(f64, f64) -> f64>);
 
 fn departures() -> Vec<Departure> {
-    let p = crate::stages::paper::published();
+    let p = crate::stage_statistics::paper::published();
     let ext_pass =
         [&p.table3, &p.table4].iter().filter_map(|t| t.get("extreme-i")).flat_map(|r| r.values()).filter(|&&v| v < p.threshold.chi2).count() as f64;
     let conf: Vec<f64> = ["confidence_1", "confidence_2_5"].iter().filter_map(|k| p.table5.get(*k)).flat_map(|r| r.values().copied()).collect();
@@ -558,4 +559,9 @@ fn section(path: &Path, stem: &str, variants: &[Variant], runs: &[(usize, Vec<(S
     }
     let _ = writeln!(w);
     s
+}
+
+/// The road classes' names in the column order of the paper's tables (very poor first).
+fn class_names() -> [&'static str; 5] {
+    CLASS_COLUMNS.map(|c| c.name())
 }

@@ -5,22 +5,25 @@
 //! check fails or a reproduction check marked `required` differs.
 
 use crate::engine::Table;
-use crate::stages::report::{CALIBRATION, FORMULA, REPRODUCTION};
+use crate::stage_statistics::check::{Kind, Verdict};
 
 /// Prints the checks; returns the exit code.
 pub fn print(t: &Table) -> anyhow::Result<i32> {
     let (name, src, kind, paper, ours) = (t.strs("check")?, t.strs("source")?, t.strs("kind")?, t.f64s("paper")?, t.f64s("ours")?);
     let (lo, hi, dist, unit, rule, verdict, required) =
         (t.f64s("lo")?, t.f64s("hi")?, t.f64s("distance")?, t.strs("unit")?, t.strs("rule")?, t.strs("verdict")?, t.bools("required")?);
-    let count = |k: &str, v: &str| (0..t.height()).filter(|&i| kind[i] == k && verdict[i] == v).count();
-    let total = |k: &str| (0..t.height()).filter(|&i| kind[i] == k).count();
+    // The table's words, read back into the report's types.
+    let kind: Vec<Option<Kind>> = kind.iter().map(|k| Kind::from_name(k)).collect();
+    let verdict_of: Vec<Option<Verdict>> = verdict.iter().map(|v| Verdict::from_name(v)).collect();
+    let count = |k: Kind, v: Verdict| (0..t.height()).filter(|&i| kind[i] == Some(k) && verdict_of[i] == Some(v)).count();
+    let total = |k: Kind| (0..t.height()).filter(|&i| kind[i] == Some(k)).count();
     for (k, title) in [
-        (REPRODUCTION, "reproduction checks (values out of the simulation; [bootstrap interval])"),
-        (FORMULA, "formula checks (the paper's equations transcribed)"),
-        (CALIBRATION, "calibration (shown, never counted as agreement)"),
+        (Kind::Reproduction, "reproduction checks (values out of the simulation; [bootstrap interval])"),
+        (Kind::Formula, "formula checks (the paper's equations transcribed)"),
+        (Kind::Calibration, "calibration (shown, never counted as agreement)"),
     ] {
         println!("{title}:");
-        for i in (0..t.height()).filter(|&i| kind[i] == k) {
+        for i in (0..t.height()).filter(|&i| kind[i] == Some(k)) {
             let iv = if lo[i] == hi[i] { String::new() } else { format!(" [{:.4}, {:.4}]", lo[i], hi[i]) };
             let req = if required[i] { " REQUIRED" } else { "" };
             println!(
@@ -29,21 +32,21 @@ pub fn print(t: &Table) -> anyhow::Result<i32> {
             );
         }
     }
-    let (fp, ff) = (count(FORMULA, "pass"), count(FORMULA, "FAIL"));
-    let (ra, rc, ri, rd) =
-        (count(REPRODUCTION, "agrees"), count(REPRODUCTION, "consistent"), count(REPRODUCTION, "inconclusive"), count(REPRODUCTION, "differs"));
+    let (fp, ff) = (count(Kind::Formula, Verdict::Pass), count(Kind::Formula, Verdict::Fail));
+    let r = Kind::Reproduction;
+    let (ra, rc, ri, rd) = (count(r, Verdict::Agrees), count(r, Verdict::Consistent), count(r, Verdict::Inconclusive), count(r, Verdict::Differs));
     let basis = t.strs("basis")?;
-    let agree_by = |b: &str| (0..t.height()).filter(|&i| kind[i] == REPRODUCTION && verdict[i] == "agrees" && basis[i] == b).count();
+    let agree_by = |b: &str| (0..t.height()).filter(|&i| kind[i] == Some(r) && verdict_of[i] == Some(Verdict::Agrees) && basis[i] == b).count();
     println!("formula checks: {fp} passed, {ff} failed");
-    println!("calibration: {} shown (not counted)", total(CALIBRATION));
+    println!("calibration: {} shown (not counted)", total(Kind::Calibration));
     println!(
         "reproduction checks: {ra} of {} agree ({} value inside our interval, {} one-sided bound, {} same girder, {} statement of the paper), {rc} consistent in verdict only, {ri} inconclusive, {rd} differ (see results/REPORT.md)",
-        total(REPRODUCTION),
+        total(r),
         agree_by("value"),
         agree_by("bound"),
         agree_by("girder"),
         agree_by("statement")
     );
-    let required_differ = (0..t.height()).filter(|&i| kind[i] == REPRODUCTION && required[i] && verdict[i] == "differs").count();
+    let required_differ = (0..t.height()).filter(|&i| kind[i] == Some(r) && required[i] && verdict_of[i] == Some(Verdict::Differs)).count();
     Ok(if ff == 0 && required_differ == 0 { 0 } else { 1 })
 }

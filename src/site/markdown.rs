@@ -7,16 +7,7 @@ use std::collections::BTreeMap;
 
 use pulldown_cmark::{html, CowStr, Event, Options, Parser, Tag};
 
-/// The verdicts of `verification.parquet`, each with the class that colours its cell.
-pub const VERDICTS: [(&str, &str); 7] = [
-    ("agrees", "v-agrees"),
-    ("consistent", "v-consistent"),
-    ("inconclusive", "v-inconclusive"),
-    ("differs", "v-differs"),
-    ("pass", "v-pass"),
-    ("FAIL", "v-fail"),
-    ("shown", "v-shown"),
-];
+use crate::stage_statistics::check::Verdict;
 
 /// The class of a cell that is a verdict ("agrees") or ends in one after a comma ("9.32 [3.11,
 /// 11.48], agrees"), if any; a sentence that merely ends in the word ("across 18.48:
@@ -24,7 +15,7 @@ pub const VERDICTS: [(&str, &str); 7] = [
 pub fn verdict_class(text: &str) -> Option<&'static str> {
     let t = text.trim();
     let last = t.rsplit_once(", ").map_or(t, |(_, v)| v);
-    VERDICTS.iter().find(|(v, _)| *v == last).map(|(_, c)| *c)
+    Verdict::from_name(last).map(Verdict::css_class)
 }
 
 /// Whether a link may stay a link: a page anchor, a web or mail address, or a relative path

@@ -22,7 +22,7 @@ use serde_json::Value;
 use crate::engine::key::content_hash;
 use crate::engine::publish::{Destinations, Manifest};
 use crate::engine::store::write_atomic;
-use crate::stages::report::FIGURES;
+use crate::stage_statistics::catalogue::FIGURES;
 use markdown::{escape, slug, to_html};
 
 /// The page's file name, in the results directory.

@@ -14,6 +14,6 @@ pub use fingerprint::{Code, Fingerprints};
 pub use key::{Dirty, Preimage};
 pub use runner::{Mode, Pipeline, Report, State, Walk};
 pub use shard::{CaseCount, Shard};
-pub use stage::{batches_of, wire, Artifact, CaseSpec, Ctx, Node, Output, Stage, StageError, Wired};
+pub use stage::{batches_of, wire, Artifact, CaseSpec, Ctx, Handle, Node, Output, Stage, StageError, Wired};
 pub use store::{Publish, Store};
 pub use table::{Column, Table};

@@ -27,6 +27,17 @@ impl<P> Pipeline<P> {
                     return Err(format!("stage {} depends on {d}, which is not declared before it", s.id()));
                 }
             }
+            if !s.reads().is_empty() {
+                let mut read: Vec<&str> = s.reads().iter().map(|h| h.stage).collect();
+                let mut deps: Vec<&str> = s.deps().to_vec();
+                read.sort_unstable();
+                read.dedup();
+                deps.sort_unstable();
+                deps.dedup();
+                if read != deps {
+                    return Err(format!("stage {}: it reads outputs of {read:?} but declares the dependencies {deps:?}", s.id()));
+                }
+            }
         }
         Ok(Self { stages })
     }
@@ -295,6 +306,7 @@ impl<P: Sync> Walk<'_, P> {
             stage: stage.id(),
             version: stage.version(),
             code: pre.code.clone(),
+            compiler: pre.sources.get("compiler").and_then(|c| c.lines().next()).unwrap_or("").to_string(),
             inputs,
             store: self.store,
             progress: self.progress,

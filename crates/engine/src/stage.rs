@@ -39,6 +39,22 @@ impl StageError {
     }
 }
 
+/// An output as its consumers name it: the stage that produces it and the output's name. A
+/// producing stage exports one constant per output; a consumer reads through it
+/// ([`Ctx::read`]) and lists it in [`Stage::READS`], from which [`super::Pipeline::new`] checks
+/// [`Stage::DEPS`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Handle {
+    pub stage: &'static str,
+    pub name: &'static str,
+}
+
+impl Handle {
+    pub const fn new(stage: &'static str, name: &'static str) -> Handle {
+        Handle { stage, name }
+    }
+}
+
 /// One artifact a stage produces.
 #[derive(Debug, Clone)]
 pub struct Output {
@@ -51,6 +67,11 @@ impl Output {
     /// A table, stored as Parquet and published as `results/<file>` when `file` is given.
     pub fn table(name: &str, table: &Table, file: Option<&str>) -> Result<Self, StageError> {
         Ok(Self { name: name.to_string(), bytes: table.to_parquet()?, publish: file.map_or(Publish::No, |f| Publish::Results(f.to_string())) })
+    }
+
+    /// [`Output::table`] under its handle's name.
+    pub fn of(handle: Handle, table: &Table, file: Option<&str>) -> Result<Self, StageError> {
+        Self::table(handle.name, table, file)
     }
 }
 
@@ -75,6 +96,9 @@ pub trait Stage: Sync {
     const PACKAGE: &'static str;
     /// Upstream stage ids; each must come earlier in the pipeline.
     const DEPS: &'static [&'static str];
+    /// The upstream outputs the stage reads by handle. When given, [`super::Pipeline::new`]
+    /// checks that their stages are exactly [`Stage::DEPS`].
+    const READS: &'static [Handle] = &[];
     /// Bump to force a recompute when nothing else in the key would change.
     const VERSION: u32 = 1;
     fn run(&self, params: &Self::Params, ctx: &Ctx) -> Result<Vec<Output>, StageError>;
@@ -88,6 +112,7 @@ pub trait Stage: Sync {
 pub trait Node<P>: Sync {
     fn id(&self) -> &'static str;
     fn deps(&self) -> &'static [&'static str];
+    fn reads(&self) -> &'static [Handle];
     fn version(&self) -> u32;
     /// The package whose closure is the stage's code fingerprint.
     fn package(&self) -> &'static str;
@@ -122,6 +147,9 @@ impl<P, S: Stage> Node<P> for Wired<S, P> {
     }
     fn deps(&self) -> &'static [&'static str] {
         S::DEPS
+    }
+    fn reads(&self) -> &'static [Handle] {
+        S::READS
     }
     fn version(&self) -> u32 {
         S::VERSION
@@ -179,6 +207,8 @@ pub struct Ctx<'a> {
     pub(crate) stage: &'static str,
     pub(crate) version: u32,
     pub(crate) code: String,
+    /// The first line of the compiler's `rustc -vV` (the code fingerprint's `compiler` entry).
+    pub(crate) compiler: String,
     pub(crate) inputs: &'a BTreeMap<String, (String, Arc<Vec<u8>>)>,
     pub(crate) store: &'a Store,
     pub(crate) progress: bool,
@@ -205,6 +235,28 @@ impl Ctx<'_> {
 
     pub fn table(&self, dep: &str, name: &str) -> Result<Table, StageError> {
         Ok(Table::from_parquet(self.input(dep, name)?)?)
+    }
+
+    /// The upstream table of `handle`.
+    pub fn read(&self, handle: Handle) -> Result<Table, StageError> {
+        self.table(handle.stage, handle.name)
+    }
+
+    /// The upstream table of a family of outputs named `handle.name` + `suffix` (one a bridge:
+    /// `deck_b` + `2`).
+    pub fn read_of(&self, handle: Handle, suffix: &str) -> Result<Table, StageError> {
+        self.table(handle.stage, &format!("{}{suffix}", handle.name))
+    }
+
+    /// The running stage's code fingerprint (its package's closure), for a provenance record.
+    pub fn code_hash(&self) -> &str {
+        &self.code
+    }
+
+    /// The compiler that built the running stage, as its code fingerprint names it ("" if the
+    /// fingerprint does not).
+    pub fn compiler(&self) -> &str {
+        &self.compiler
     }
 
     /// Runs `f(i)` for every case not already in the cache, in parallel, and returns all

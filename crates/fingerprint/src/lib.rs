@@ -142,8 +142,13 @@ fn members(metadata: &Value) -> Result<BTreeMap<String, Member>, String> {
                 ext.push(dep);
             }
         }
-        let include =
-            p["metadata"]["fingerprint"]["include"].as_array().into_iter().flatten().filter_map(|f| f.as_str()).map(|f| dir.join(f)).collect();
+        let include = p["metadata"]["fingerprint"]["include"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|f| f.as_str())
+            .map(|f| lexical(&dir.join(f)))
+            .collect();
         out.insert(name.to_string(), Member { dir, manifest, members: ws, externals: ext, include });
     }
     Ok(out)
@@ -222,4 +227,20 @@ pub fn render(table: &BTreeMap<String, BTreeMap<String, String>>) -> String {
     }
     code.push_str("];\n");
     code
+}
+
+/// `path` with its `..` and `.` resolved by their names (`crates/a/../../data/x` is `data/x`),
+/// as rustc names a file it read.
+fn lexical(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
 }

@@ -164,24 +164,8 @@ impl Marginal {
     }
 }
 
-/// The families a configuration names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Family {
-    Normal,
-    LogNormal,
-    ExtremeI,
-}
-
-impl Family {
-    pub fn name(self) -> &'static str {
-        match self {
-            Family::Normal => "normal",
-            Family::LogNormal => "log-normal",
-            Family::ExtremeI => "extreme-i",
-        }
-    }
-}
+/// The families a configuration names: the statistics' own (one vocabulary, `stats::Family`).
+pub use stats::Family;
 
 #[cfg(test)]
 mod tests {

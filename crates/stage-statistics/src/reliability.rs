@@ -4,7 +4,7 @@
 //!
 //! For each main bridge, load case, rough road class, design IM (AASHTO LRFD's 0.33, Eq. (10)
 //! with its 0.30 cap, Eq. (11) for the class) and share of the live load (finite element,
-//! AASHTO): the governing girder's flexure at mid-span ([`super::girder`]), designed to exactly
+//! AASHTO): the governing girder's flexure at mid-span ([`rating::girder`]), designed to exactly
 //! meet phi Rn = 1.25 DC + 1.50 DW + 1.75 (LL + IM_design), and the limit state
 //!
 //!   g = R - DC1 - DC2 - DW - LL (1 + IM),
@@ -21,17 +21,32 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::girder::{governing, GirderLoads, Share};
-use crate::codes::{aashto_standard_capped, proposed, AASHTO_LRFD};
-use crate::engine::{Column, Ctx, Output, Stage, StageError, Table};
-use crate::plan::reliability::RawVariable;
-use crate::plan::{Bridge, DesignIm, Plan, RatingPlan, ReliabilityPlan};
-use crate::rating::lrfr::{designed_resistance, rate};
-use crate::reliability::{form, monte_carlo, phi, sorm, Form, LimitState, Marginal, Sorm};
-use crate::road::RoadClass;
-use crate::vehicle::TruckSpec;
+use ::codes::{aashto_standard_capped, proposed, AASHTO_LRFD};
+use ::engine::{Column, Ctx, Handle, Output, Stage, StageError, Table};
+use ::rating::girder::{governing, GirderLoads, Share};
+
+use crate::distribution::{columns as fit_columns, GUMBEL_FITS};
+use ::plan::reliability::RawVariable;
+use ::plan::{Bridge, DesignIm, Plan, RatingPlan, ReliabilityPlan};
+use ::rating::lrfr::{designed_resistance, rate};
+use ::reliability::{form, monte_carlo, phi, sorm, Form, LimitState, Marginal, Sorm};
+use ::road::RoadClass;
+use ::vehicle::TruckSpec;
 
 pub const ID: &str = "reliability";
+
+/// beta of every (bridge, load case, class, design IM, share).
+pub const RELIABILITY: Handle = Handle::new(ID, "reliability");
+/// The random variables of every row of `reliability`.
+pub const RELIABILITY_INPUTS: Handle = Handle::new(ID, "reliability_inputs");
+/// The LRFR rating factors.
+pub const RATING: Handle = Handle::new(ID, "rating");
+
+/// The modes stage's per-bridge fields (`deck_b<id>`, ...; `stage-modes`, not linked: its tables,
+/// not its code, rerun this stage; `src/stages.rs`'s test holds them equal to its own).
+pub const MODES_DECK: Handle = Handle::new("modes", "deck_b");
+pub const MODES_GIRDERS: Handle = Handle::new("modes", "girders_b");
+pub const MODES_SPECTRUM: Handle = Handle::new("modes", "spectrum_b");
 
 pub struct Reliability;
 
@@ -51,7 +66,7 @@ pub struct Params {
 }
 
 pub fn params(plan: &Plan) -> Params {
-    let spans = crate::stages::spans(plan);
+    let spans = crate::sample::spans(plan);
     Params {
         seed: plan.seed,
         reliability: plan.reliability.clone(),
@@ -121,7 +136,7 @@ struct Row {
     vars: Vec<(f64, f64, f64, Marginal)>,
     form: Result<Form, String>,
     sorm: Option<Sorm>,
-    mc: crate::reliability::MonteCarlo,
+    mc: ::reliability::MonteCarlo,
 }
 
 impl Stage for Reliability {
@@ -129,18 +144,25 @@ impl Stage for Reliability {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "distribution"];
+    const READS: &'static [Handle] = &[MODES_DECK, MODES_GIRDERS, MODES_SPECTRUM, GUMBEL_FITS];
 
     fn run(&self, p: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
-        let fits = ctx.table("distribution", "gumbel_fits")?;
-        let (fb, fl, fc, fu, fbeta) = (fits.strs("bridges")?, fits.i64s("load_case")?, fits.strs("road_class")?, fits.f64s("u")?, fits.f64s("beta")?);
+        let fits = ctx.read(GUMBEL_FITS)?;
+        let (fb, fl, fc, fu, fbeta) = (
+            fits.strs(fit_columns::BRIDGES)?,
+            fits.i64s(fit_columns::LOAD_CASE)?,
+            fits.strs(fit_columns::ROAD_CLASS)?,
+            fits.f64s(fit_columns::U)?,
+            fits.f64s(fit_columns::BETA)?,
+        );
         let truck = p.truck.model();
         let gravity = p.truck.gravity_m_s2;
         let r = &p.reliability;
         // Every row's inputs, in a fixed order.
         let mut jobs = Vec::new();
         for b in &p.bridges {
-            let t = |n: &str| ctx.table("modes", &format!("{n}_b{}", b.id));
-            let data = crate::study::read_bridge(&t("deck")?, &t("girders")?, &t("spectrum")?)
+            let t = |h: Handle| ctx.read_of(h, &b.id.to_string());
+            let data = ::study::read_bridge(&t(MODES_DECK)?, &t(MODES_GIRDERS)?, &t(MODES_SPECTRUM)?)
                 .map_err(|e| StageError::failed(format!("bridge {}: {e}", b.id)))?;
             let group = p
                 .groups
@@ -151,7 +173,8 @@ impl Stage for Reliability {
             for &lc in &p.load_cases {
                 let centres: Vec<f64> = p.lane_centres_m.iter().take(lc as usize).copied().collect();
                 for share in Share::ALL {
-                    let loads = governing(b, share, Some(&data), &truck, &centres, &r.wearing, gravity).map_err(StageError::failed)?;
+                    let loads = governing(b, share, Some((&data.mesh, &data.influence[..])), &truck, &centres, &r.wearing, gravity)
+                        .map_err(StageError::failed)?;
                     for &class in &p.classes {
                         let i = (0..fits.height())
                             .find(|&i| fb[i] == group && fl[i] == lc as i64 && fc[i] == class.name())
@@ -175,16 +198,16 @@ impl Stage for Reliability {
                 let sorm = form.as_ref().ok().and_then(|f| sorm(&marginals, &Flexure, f));
                 let centre = form.as_ref().map_or(vec![0.0; marginals.len()], |f| f.u_star.clone());
                 let id = format!("b{bridge}-lc{load_case}-{}-{}-{}", class.name(), kind.name(), share.name());
-                let mut rng = crate::rng::stream(p.seed, ID, &id);
+                let mut rng = ::rng::stream(p.seed, ID, &id);
                 let mc = monte_carlo(&marginals, &Flexure, &centre, r.monte_carlo_samples, r.monte_carlo_level, &mut rng);
                 Ok(Row { bridge, load_case, class, kind, share, loads, im_design, rn, vars, form, sorm, mc })
             })
             .collect();
         let rows: Vec<Row> = rows.into_iter().collect::<Result<_, _>>().map_err(StageError::failed)?;
         Ok(vec![
-            Output::table("reliability", &results(&rows, r.target_beta), Some("reliability.parquet"))?,
-            Output::table("reliability_inputs", &inputs(&rows), Some("reliability_inputs.parquet"))?,
-            Output::table("rating", &ratings(p, &rows), Some("rating.parquet"))?,
+            Output::of(RELIABILITY, &results(&rows, r.target_beta), Some("reliability.parquet"))?,
+            Output::of(RELIABILITY_INPUTS, &inputs(&rows), Some("reliability_inputs.parquet"))?,
+            Output::of(RATING, &ratings(p, &rows), Some("rating.parquet"))?,
         ])
     }
 }
@@ -266,7 +289,7 @@ fn inputs(rows: &[Row]) -> Table {
 /// the bridge's `moment_capacity_knm`, or designed with `designed_with`.
 fn ratings(p: &Params, rows: &[Row]) -> Table {
     let f = &p.rating.factors;
-    let rated: Vec<(&Row, f64, &'static str, crate::rating::Rating)> = rows
+    let rated: Vec<(&Row, f64, &'static str, ::rating::Rating)> = rows
         .iter()
         .map(|r| {
             let b = p.bridges.iter().find(|b| b.id == r.bridge).expect("a row's bridge is in the plan");
@@ -280,12 +303,12 @@ fn ratings(p: &Params, rows: &[Row]) -> Table {
                     )
                 }
             };
-            let f = crate::rating::Factors { phi: p.reliability.resistance_factor, ..*f };
+            let f = ::rating::Factors { phi: p.reliability.resistance_factor, ..*f };
             (r, rn, source, rate(&f, rn, r.loads.dead.dc(), r.loads.dead.dw, r.loads.ll_im(r.im_design)))
         })
         .collect();
     let rows_only: Vec<&Row> = rated.iter().map(|x| x.0).collect();
-    let col = |g: &dyn Fn(&(&Row, f64, &'static str, crate::rating::Rating)) -> f64| Column::F64(rated.iter().map(g).collect());
+    let col = |g: &dyn Fn(&(&Row, f64, &'static str, ::rating::Rating)) -> f64| Column::F64(rated.iter().map(g).collect());
     Table::new()
         .with("bridge", Column::I64(rows_only.iter().map(|r| r.bridge as i64).collect()))
         .with("load_case", Column::I64(rows_only.iter().map(|r| r.load_case as i64).collect()))
@@ -307,10 +330,10 @@ fn ratings(p: &Params, rows: &[Row]) -> Table {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rating::{hl93_moment, DeadLoads};
+    use ::rating::{hl93_moment, DeadLoads};
 
     fn plan() -> ReliabilityPlan {
-        Plan::parse(include_str!("../../pipeline.toml"), std::path::Path::new("pipeline.toml")).unwrap().reliability
+        Plan::parse(include_str!("../../../pipeline.toml"), std::path::Path::new("pipeline.toml")).unwrap().reliability
     }
 
     fn loads() -> GirderLoads {

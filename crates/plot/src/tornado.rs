@@ -161,7 +161,7 @@ mod tests {
         };
         let a = png(&[p.clone(), p.clone()], 2, (500, 300)).unwrap();
         assert_eq!(a, png(&[p.clone(), p], 2, (500, 300)).unwrap());
-        let (w, h, ink) = crate::plot::inspect::inspect(&a).unwrap();
+        let (w, h, ink) = crate::inspect::inspect(&a).unwrap();
         // The panels' pixels and the key's strip above them.
         assert_eq!(w, 1000);
         assert!(h > 300 && h < 400, "{h}");

@@ -3,9 +3,9 @@
 
 use std::fmt::Write as _;
 
-use crate::engine::{StageError, Table};
-use crate::plan::Plan;
-use crate::road::RoadClass;
+use ::engine::{StageError, Table};
+use ::plan::Plan;
+use ::road::RoadClass;
 
 /// The rows of `t` with these key values.
 fn rows<'a>(t: &'a Table, lc: i64, kind: &'a str, share: &'a str, class: &'a str) -> Result<Vec<usize>, StageError> {

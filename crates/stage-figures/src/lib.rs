@@ -4,14 +4,14 @@
 
 use serde::Serialize;
 
-use super::report::FIGURES;
-use crate::codes::{aashto_standard_capped, AASHTO_LRFD};
-use crate::engine::{Ctx, Output, Publish, Stage, StageError, Table};
-use crate::plan::{Design, FiguresPlan, Plan, ResponseKind, StatisticsPlan};
-use crate::plot::{self, Bars, Chart, Print, Series, COLORS};
-use crate::road::RoadClass;
-use crate::stats::{Dist, Family};
-use crate::study::Spans;
+use ::codes::{aashto_standard_capped, AASHTO_LRFD};
+use ::engine::{Ctx, Output, Publish, Stage, StageError, Table};
+use ::plan::{Design, FiguresPlan, Plan, ResponseKind, StatisticsPlan};
+use ::plot::{self, Bars, Chart, Print, Series, COLORS};
+use ::road::RoadClass;
+use ::stats::{Dist, Family};
+use ::study::Spans;
+use stage_statistics::catalogue::FIGURES;
 
 pub const ID: &str = "figures";
 
@@ -42,7 +42,7 @@ impl Params {
             design: plan.design.clone(),
             statistics: plan.statistics.clone(),
             history_case: plan.coupled.history_case.clone(),
-            spans: crate::stages::spans(plan),
+            spans: stage_statistics::sample::spans(plan),
             response: plan.response.kind,
         }
     }
@@ -142,7 +142,7 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
     let fig = if lc == 1 { 8 } else { 11 };
     let mut out = Vec::new();
     for class in rough(plan) {
-        let x = super::distribution::sample(ims, &plan.design.main_bridges, lc, class)?;
+        let x = stage_statistics::distribution::sample(ims, &plan.design.main_bridges, lc, class)?;
         if x.len() < 2 {
             continue;
         }
@@ -178,15 +178,11 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
         let key = vec![
             Series::line("simulated impact factors (density)", vec![(f64::NAN, f64::NAN)], COLORS[0]).with_band(vec![(f64::NAN, f64::NAN)]),
             Series::line(
-                if plan.statistics.fit == crate::stats::FitMethod::Moments {
-                    "Extreme-I fit (moments)"
-                } else {
-                    "Extreme-I fit (maximum likelihood)"
-                },
+                if plan.statistics.fit == ::stats::FitMethod::Moments { "Extreme-I fit (moments)" } else { "Extreme-I fit (maximum likelihood)" },
                 vec![],
                 COLORS[1],
             ),
-            Series::line(&chi_square_method(&plan.statistics), vec![], plotters::style::RGBColor(255, 255, 255)),
+            Series::line(&chi_square_method(&plan.statistics), vec![], plot::RGBColor(255, 255, 255)),
         ];
         out.push(Chart { title: format!("Fig. {fig}: key"), series: key, legend_only: true, ..Default::default() });
     }
@@ -197,8 +193,8 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
 /// threshold's level.
 fn chi_square_method(st: &StatisticsPlan) -> String {
     let scheme = match st.interval_scheme {
-        crate::stats::Intervals::EqualWidth => "equal-width",
-        crate::stats::Intervals::EqualProbability => "equal-probability",
+        ::stats::Intervals::EqualWidth => "equal-width",
+        ::stats::Intervals::EqualProbability => "equal-probability",
     };
     let merged = if st.min_expected > 0.0 { format!(", merged below {} expected", st.min_expected) } else { String::new() };
     format!("\u{3c7}\u{b2}: {} {scheme} intervals{merged}, {:.0} % threshold", st.intervals, st.level * 100.0)
@@ -220,14 +216,14 @@ fn mean_im(boot: &Table, bridges: &str, lc: u8, speed: Option<f64>, class: &str)
 }
 
 /// The load cases' colours in Fig. 12, apart from the classes' (COLORS[0..5]) and AASHTO's.
-const LC_COLORS: [plotters::style::RGBColor; 2] = [plotters::style::RGBColor(86, 180, 233), plotters::style::RGBColor(140, 60, 150)];
+const LC_COLORS: [plot::RGBColor; 2] = [plot::RGBColor(86, 180, 233), plot::RGBColor(140, 60, 150)];
 
 /// Fig. 12: the mean IM of the main bridges against span, speed and road class, pooled as the
 /// paper draws it (a-c, per load case) and per class (d-e, both load cases), each with its
 /// bootstrap interval (bands; error bars on the class axis); the figure's one legend in the
 /// sixth panel.
 pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageError> {
-    let main = crate::stages::distribution::label(&plan.design.main_bridges);
+    let main = stage_statistics::distribution::label(&plan.design.main_bridges);
     let lcs = &plan.design.load_cases;
     let spans: Vec<(u32, f64)> = plan.design.main_bridges.iter().map(|&id| (id, plan.spans.get(id))).collect();
     let classes = rough(plan);
@@ -605,7 +601,7 @@ impl Stage for Figures {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::Column;
+    use ::engine::Column;
 
     fn ims() -> Table {
         // Two bridges x two speeds x two classes x 6 replicates, load case 1.
@@ -635,7 +631,7 @@ mod tests {
 
     #[test]
     fn histogram_bars_are_a_density_and_the_twelve_panels_carry_their_data() {
-        let text = include_str!("../../pipeline.toml")
+        let text = include_str!("../../../pipeline.toml")
             .replace("main_bridges = [1, 2, 3, 4, 5]", "main_bridges = [1, 2]")
             .replace("validation_bridges = [6, 7]", "validation_bridges = []")
             .replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", "speeds_kmh = [30, 60]")
@@ -662,7 +658,12 @@ mod tests {
             assert_eq!(c.bars[0].bins.len(), 10);
             assert_eq!(c.series.len(), 1, "the fitted density");
         }
-        let boot = crate::stages::bootstrap::Bootstrapped::run(&plan, &crate::stages::bootstrap::Data::new(&t).unwrap()).table();
+        let boot = stage_statistics::bootstrap::Bootstrapped::run(
+            &plan,
+            &stage_statistics::sample::Data::new(&t).unwrap(),
+            &stage_statistics::report::STATISTICS,
+        )
+        .table();
         let p = fig_parameters(&Params::of(&plan), &boot).unwrap();
         assert_eq!(p.len(), 6, "(a)-(e) and the key");
         // (b): the mean over bridges and classes at 30 km/h, inside its band.

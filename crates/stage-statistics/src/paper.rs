@@ -3,9 +3,13 @@
 use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
+use ::road::RoadClass;
 use serde::Deserialize;
 
-pub const TEXT: &str = include_str!("../../data/paper.toml");
+pub const TEXT: &str = include_str!("../../../data/paper.toml");
+
+/// The road classes in the column order of the paper's Tables 3-6 (very poor first).
+pub const CLASS_COLUMNS: [RoadClass; 5] = [RoadClass::VeryPoor, RoadClass::Poor, RoadClass::Average, RoadClass::Good, RoadClass::VeryGood];
 
 #[derive(Debug, Deserialize)]
 pub struct Published {

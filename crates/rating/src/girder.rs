@@ -11,10 +11,12 @@
 
 use serde::Serialize;
 
-use crate::plan::Bridge;
-use crate::rating::{aashto_share, dead_loads, fe_share, hl93_moment, DeadLoads, Hl93, WearingSurface};
-use crate::study::BridgeData;
-use crate::vehicle::VehicleModel;
+use bridge::field::DeckField;
+use bridge::model::Mesh;
+use bridge::plan::Bridge;
+use vehicle::VehicleModel;
+
+use crate::{aashto_share, dead_loads, fe_share, hl93_moment, DeadLoads, Hl93, WearingSurface};
 
 /// How the live load is shared out to the girders.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -70,17 +72,17 @@ pub fn wheels(truck: &VehicleModel, span_m: f64, centres: &[f64]) -> Vec<(f64, f
             None => axles.push((-c.x_m, pc / 1000.0)),
         }
     }
-    let (x_front, _) = crate::rating::live::critical_position(&axles, span_m);
+    let (x_front, _) = crate::live::critical_position(&axles, span_m);
     centres.iter().flat_map(|y| truck.contacts.iter().zip(&p).map(move |(c, pc)| (x_front + c.x_m, y + c.y_m, pc / 1000.0))).collect()
 }
 
 /// The governing girder of bridge `b` under `centres.len()` trucks, shared by `share`.
-/// `data`: the bridge's finite-element fields (its influence fields), needed for
+/// `fields`: the bridge's finite-element mesh and its influence fields, needed for
 /// `Share::FiniteElement`. Err when a wheel is off the deck.
 pub fn governing(
     b: &Bridge,
     share: Share,
-    data: Option<&BridgeData>,
+    fields: Option<(&Mesh, &[DeckField])>,
     truck: &VehicleModel,
     centres: &[f64],
     ws: &WearingSurface,
@@ -89,11 +91,11 @@ pub fn governing(
     let hl93 = hl93_moment(b.span_m);
     let (candidates, outside): (Vec<(usize, f64)>, Vec<String>) = match share {
         Share::FiniteElement => {
-            let data = data.ok_or("the finite-element share needs the bridge's influence fields")?;
-            let mut mesh = data.mesh.clone();
+            let (mesh, influence) = fields.ok_or("the finite-element share needs the bridge's influence fields")?;
+            let mut mesh = mesh.clone();
             let x0 = mesh.xs[0];
             mesh.xs.iter_mut().for_each(|x| *x -= x0);
-            let s = fe_share(&data.influence, &mesh, &wheels(truck, b.span_m, centres), centres.len())
+            let s = fe_share(influence, &mesh, &wheels(truck, b.span_m, centres), centres.len())
                 .ok_or_else(|| format!("bridge {}: a wheel of the lanes {centres:?} is off the deck (coupled.lane_centres_m)", b.id))?;
             (s.factors.into_iter().enumerate().collect(), s.outside)
         }
@@ -105,7 +107,7 @@ pub fn governing(
     };
     let demand = |g: usize, df: f64| {
         let d = dead_loads(b, g, ws, gravity);
-        1.25 * d.dc() + 1.5 * d.dw + 1.75 * df * hl93.with_im(crate::codes::AASHTO_LRFD)
+        1.25 * d.dc() + 1.5 * d.dw + 1.75 * df * hl93.with_im(codes::AASHTO_LRFD)
     };
     let (g, df) =
         candidates
@@ -121,8 +123,7 @@ mod tests {
 
     #[test]
     fn the_trucks_wheels_sit_where_its_axles_give_the_largest_midspan_moment() {
-        let plan = crate::plan::Plan::parse(include_str!("../../pipeline.toml"), std::path::Path::new("pipeline.toml")).unwrap();
-        let truck = plan.vehicle.truck.model();
+        let truck = vehicle::hs20().model();
         let span = 24.38;
         let w = wheels(&truck, span, &[1.83, -1.83]);
         assert_eq!(w.len(), 2 * truck.contacts.len());
@@ -132,7 +133,7 @@ mod tests {
         // Some axle is at mid-span, and no other placement of the axles gives more moment.
         assert!(w.iter().any(|x| (x.0 - span / 2.0).abs() < 1e-9));
         let axles: Vec<(f64, f64)> = w[..truck.contacts.len()].iter().map(|x| (w[0].0 - x.0, x.2)).collect();
-        let at = |x: f64| crate::rating::live::midspan_moment_at(&axles, span, x);
+        let at = |x: f64| crate::live::midspan_moment_at(&axles, span, x);
         let best = at(w[0].0);
         assert!((0..400).map(|k| k as f64 * 0.1).all(|x| at(x) <= best + 1e-9));
     }

@@ -9,13 +9,14 @@
 //! design value is the IM whose Extreme-I confidence (the CDF averaged over the two load cases,
 //! as Table 5's) is that level; Eq. (11)'s form is fitted to these design values by least
 //! squares on their logarithms (`codes::fit_eq11_form`). Each number is bootstrapped with the
-//! rest (`stages::bootstrap`).
+//! rest (`bootstrap`, through `tables`).
 
-use super::bootstrap::Key;
-use crate::codes::{eq11_form, fit_eq11_form};
-use crate::plan::Plan;
-use crate::road::RoadClass;
-use crate::stats::Dist;
+use ::codes::{eq11_form, fit_eq11_form};
+use ::plan::Plan;
+use ::road::RoadClass;
+use ::stats::Dist;
+
+use crate::sample::{Key, Statistic};
 
 /// One bridge group's Extreme-I fits: per class, one per load case (None where the fit failed).
 pub struct GroupFits {
@@ -53,14 +54,7 @@ pub fn design_value(dists: &[Option<Dist>], level: f64) -> f64 {
 /// `refit_slope`, and `refit_confidence` per (group, class).
 pub fn statistics(plan: &Plan, groups: &[GroupFits], main_label: &str) -> Vec<(Key, f64)> {
     let level = plan.confidence.refit_level;
-    let key = |statistic, bridges: &str, road_class: &str| Key {
-        statistic,
-        bridges: bridges.into(),
-        load_case: 0,
-        speed_kmh: f64::NAN,
-        road_class: road_class.into(),
-        distribution: String::new(),
-    };
+    let key = |statistic, bridges: &str, class: Option<RoadClass>| Key::new(statistic, bridges).classes(class);
     let mut out = Vec::new();
     let Some(first) = groups.first() else { return out };
     let classes: Vec<RoadClass> = first.by_class.iter().map(|c| c.0).collect();
@@ -69,19 +63,19 @@ pub fn statistics(plan: &Plan, groups: &[GroupFits], main_label: &str) -> Vec<(K
         classes.iter().enumerate().map(|(ci, _)| groups.iter().map(|g| design_value(&g.by_class[ci].1, level)).collect()).collect();
     for (ci, c) in classes.iter().enumerate() {
         for (gi, g) in groups.iter().enumerate() {
-            out.push((key("design_value", &g.name, c.name()), x[ci][gi]));
+            out.push((key(Statistic::DesignValue, &g.name, Some(*c)), x[ci][gi]));
         }
     }
     let spans: Vec<f64> = groups.iter().map(|g| g.span_m).collect();
     let (rsi, slope) = fit_eq11_form(&spans, &x).unwrap_or((vec![f64::NAN; classes.len()], f64::NAN));
     for (c, r) in classes.iter().zip(&rsi) {
-        out.push((key("refit_rsi", main_label, c.name()), *r));
+        out.push((key(Statistic::RefitRsi, main_label, Some(*c)), *r));
     }
-    out.push((key("refit_slope", main_label, ""), slope));
+    out.push((key(Statistic::RefitSlope, main_label, None), slope));
     for (ci, c) in classes.iter().enumerate() {
         for g in groups {
             let im = eq11_form(g.span_m, rsi[ci], if slope.is_nan() { 0.0 } else { slope });
-            out.push((key("refit_confidence", &g.name, c.name()), confidence(&g.by_class[ci].1, im)));
+            out.push((key(Statistic::RefitConfidence, &g.name, Some(*c)), confidence(&g.by_class[ci].1, im)));
         }
     }
     out
@@ -90,7 +84,7 @@ pub fn statistics(plan: &Plan, groups: &[GroupFits], main_label: &str) -> Vec<(K
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::stats::Family;
+    use ::stats::Family;
 
     #[test]
     fn the_design_value_has_the_level_as_its_mean_confidence() {

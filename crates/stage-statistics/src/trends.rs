@@ -23,42 +23,43 @@
 //! the whole bootstrap interval is inside the region, differs when it is wholly outside, and is
 //! inconclusive otherwise.
 
-use super::bootstrap::{Case, Key};
-use super::report::{Check, REPRODUCTION};
-use crate::codes::REFERENCE_SPAN_M;
-use crate::plan::Plan;
-use crate::road::RoadClass;
-use crate::stats::trend::{max_min_ratio, permutation_test, pooled_curve, relative_change};
+use ::codes::REFERENCE_SPAN_M;
+use ::plan::Plan;
+use ::road::RoadClass;
+use ::stats::trend::{max_min_ratio, permutation_test, pooled_curve, relative_change};
+
+use crate::bootstrap::{Bootstrapped, Statistics};
+use crate::check::{on_region, Basis, Check, CheckId, Kind, Verdict};
+use crate::distribution::label;
+use crate::paper::CLASS_COLUMNS;
+use crate::sample::{mean, rough_classes, spans, Key, LoadCases, Statistic, Values};
 
 /// A change is "clear" (or "significant", or not "little") from a factor of 1.25 on: 25 %.
 pub const CLEAR: f64 = 1.25;
 /// The level of the permutation test.
 pub const TEST_LEVEL: f64 = 0.05;
 
-/// The road classes of the trends, smoothest first (the smooth class is a check of the model, not
-/// a class of the paper).
+/// The rough road classes of the design, smoothest first.
 fn classes(plan: &Plan) -> Vec<RoadClass> {
-    let mut c: Vec<RoadClass> = plan.design.road_classes.iter().copied().filter(|c| *c != RoadClass::Smooth).collect();
-    c.sort_by_key(|c| std::cmp::Reverse(super::report::CLASSES.iter().position(|n| *n == c.name())));
+    let mut c = rough_classes(&plan.design.road_classes);
+    c.sort_by_key(|c| std::cmp::Reverse(CLASS_COLUMNS.iter().position(|k| k == c)));
     c
-}
-
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
 }
 
 /// The speed groups of the main bridges: one per (bridge, load case, class) (of one class, or
 /// of every class), its cells the speeds in increasing order, each cell its replicates.
-pub fn speed_groups(plan: &Plan, cases: &[(&Case, Vec<f64>)], class: Option<&str>) -> Vec<Vec<Vec<f64>>> {
+pub fn speed_groups(plan: &Plan, cases: &Values, class: Option<RoadClass>) -> Vec<Vec<Vec<f64>>> {
     let mut speeds: Vec<f64> = plan.design.speeds_kmh.clone();
     speeds.sort_by(f64::total_cmp);
     let mut out = Vec::new();
     for &b in &plan.design.main_bridges {
         for &lc in &plan.design.load_cases {
-            for c in classes(plan).iter().filter(|c| class.is_none_or(|n| n == c.name())) {
+            for c in classes(plan).iter().filter(|c| class.is_none_or(|k| k == **c)) {
                 let cells: Vec<Vec<f64>> = speeds
                     .iter()
-                    .filter_map(|s| cases.iter().find(|(k, _)| k.0 == b && k.1 == lc && k.2 == *s && k.3 == c.name()).map(|(_, v)| v.clone()))
+                    .filter_map(|s| {
+                        cases.iter().find(|(k, _)| k.bridge == b && k.load_case == lc && k.speed_kmh == *s && k.class == *c).map(|(_, v)| v.clone())
+                    })
                     .collect();
                 if cells.len() == speeds.len() && speeds.len() >= 2 {
                     out.push(cells);
@@ -69,88 +70,95 @@ pub fn speed_groups(plan: &Plan, cases: &[(&Case, Vec<f64>)], class: Option<&str
     out
 }
 
-/// The trend statistics of one (re)sample of the cases, for `bootstrap::statistics`.
-pub fn statistics(plan: &Plan, cases: &[(&Case, Vec<f64>)], main_label: &str) -> Vec<(Key, f64)> {
+/// The trends' statistics.
+pub struct Trends;
+
+impl Statistics for Trends {
+    fn statistics(&self, plan: &Plan, cases: &Values, out: &mut Vec<(Key, f64)>) {
+        out.extend(statistics(plan, cases, &label(&plan.design.main_bridges)));
+    }
+}
+
+/// The trend statistics of one (re)sample of the cases.
+pub fn statistics(plan: &Plan, cases: &Values, main_label: &str) -> Vec<(Key, f64)> {
     let mut out = Vec::new();
-    let key = |statistic, speed_kmh: f64, road_class: &str| Key {
-        statistic,
-        bridges: main_label.into(),
-        load_case: 0,
-        speed_kmh,
-        road_class: road_class.into(),
-        distribution: String::new(),
-    };
+    let key = |statistic, class: Option<RoadClass>| Key::new(statistic, main_label).classes(class);
     let mut speeds: Vec<f64> = plan.design.speeds_kmh.clone();
     speeds.sort_by(f64::total_cmp);
-    let names: Vec<&str> = classes(plan).iter().map(|c| c.name()).collect();
+    let names = classes(plan);
     for class in std::iter::once(None).chain(names.iter().map(|n| Some(*n))) {
         let groups = speed_groups(plan, cases, class);
         if groups.is_empty() {
             continue;
         }
         let curve = pooled_curve(&groups);
-        let label = class.unwrap_or("");
         for (s, v) in speeds.iter().zip(&curve) {
-            out.push((key("speed_curve", *s, label), *v));
+            out.push((key(Statistic::SpeedCurve, class).speed(*s), *v));
         }
-        out.push((key("speed_ratio", f64::NAN, label), max_min_ratio(&curve)));
+        out.push((key(Statistic::SpeedRatio, class), max_min_ratio(&curve)));
     }
     // The span: bridge means per class (both load cases, every speed).
-    let spans = crate::stages::spans(plan);
+    let spans = spans(plan);
     let mut main: Vec<(u32, f64)> = plan.design.main_bridges.iter().map(|b| (*b, spans.get(*b))).collect();
     main.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let bridge_mean = |b: u32, class: &str| {
-        let v: Vec<f64> =
-            cases.iter().filter(|(k, _)| k.0 == b && (k.1 == 1 || k.1 == 2) && k.3 == class).flat_map(|(_, v)| v.iter().copied()).collect();
+    let bridge_mean = |b: u32, class: RoadClass| {
+        let v: Vec<f64> = cases
+            .iter()
+            .filter(|(k, _)| k.bridge == b && LoadCases::Both.holds(k.load_case) && k.class == class)
+            .flat_map(|(_, v)| v.iter().copied())
+            .collect();
         mean(&v)
     };
     let long: Vec<(u32, f64)> = main.iter().copied().filter(|b| b.1 >= REFERENCE_SPAN_M).collect();
     let shortest = main.first().copied().filter(|b| b.1 < REFERENCE_SPAN_M);
     let (mut drops, mut changes) = (Vec::new(), Vec::new());
-    for class in &names {
+    for &class in &names {
         if let (Some(s), Some(l)) = (shortest, long.first()) {
             let d = bridge_mean(s.0, class) / bridge_mean(l.0, class);
             drops.push(d);
-            out.push((key("span_drop", f64::NAN, class), d));
+            out.push((key(Statistic::SpanDrop, Some(class)), d));
         }
         if long.len() >= 2 {
             let x: Vec<f64> = long.iter().map(|b| b.1).collect();
             let y: Vec<f64> = long.iter().map(|b| bridge_mean(b.0, class)).collect();
             let c = relative_change(&x, &y);
             changes.push(c);
-            out.push((key("span_change", f64::NAN, class), c));
+            out.push((key(Statistic::SpanChange, Some(class)), c));
         }
     }
     if !drops.is_empty() {
-        out.push((key("span_drop", f64::NAN, ""), mean(&drops)));
+        out.push((key(Statistic::SpanDrop, None), mean(&drops)));
     }
     if !changes.is_empty() {
-        out.push((key("span_change", f64::NAN, ""), mean(&changes)));
+        out.push((key(Statistic::SpanChange, None), mean(&changes)));
     }
     // Roughness: the smallest ratio of a class mean to the next smoother class's.
-    let class_mean = |class: &str| {
+    let class_mean = |class: RoadClass| {
         let v: Vec<f64> = cases
             .iter()
-            .filter(|(k, _)| plan.design.main_bridges.contains(&k.0) && (k.1 == 1 || k.1 == 2) && k.3 == class)
+            .filter(|(k, _)| plan.design.main_bridges.contains(&k.bridge) && LoadCases::Both.holds(k.load_case) && k.class == class)
             .flat_map(|(_, v)| v.iter().copied())
             .collect();
         mean(&v)
     };
     if names.len() >= 2 {
-        let m: Vec<f64> = names.iter().map(|c| class_mean(c)).collect();
+        let m: Vec<f64> = names.iter().map(|c| class_mean(*c)).collect();
         let r = m.windows(2).map(|w| w[1] / w[0]).fold(f64::INFINITY, f64::min);
-        out.push((key("roughness_min_ratio", f64::NAN, ""), r));
+        out.push((key(Statistic::RoughnessMinRatio, None), r));
     }
     // The shortest bridge's share of the cells where it has the largest case mean.
     if let Some(s) = shortest.filter(|_| main.len() >= 2) {
         let (mut cells, mut largest) = (0usize, 0usize);
         for &lc in &plan.design.load_cases {
             for &sp in &speeds {
-                for class in &names {
+                for &class in &names {
                     let m: Vec<(u32, f64)> = main
                         .iter()
                         .filter_map(|b| {
-                            cases.iter().find(|(k, _)| k.0 == b.0 && k.1 == lc && k.2 == sp && k.3 == *class).map(|(_, v)| (b.0, mean(v)))
+                            cases
+                                .iter()
+                                .find(|(k, _)| k.bridge == b.0 && k.load_case == lc && k.speed_kmh == sp && k.class == class)
+                                .map(|(_, v)| (b.0, mean(v)))
                         })
                         .collect();
                     if m.len() == main.len() {
@@ -162,55 +170,57 @@ pub fn statistics(plan: &Plan, cases: &[(&Case, Vec<f64>)], main_label: &str) ->
             }
         }
         if cells > 0 {
-            out.push((key("shortest_largest_share", f64::NAN, ""), largest as f64 / cells as f64));
+            out.push((key(Statistic::ShortestLargestShare, None), largest as f64 / cells as f64));
         }
     }
     out
 }
 
-/// The verdict on a statement that holds where its statistic lies in (`from`, `to`): the whole
-/// interval inside agrees, wholly outside differs, across an end is inconclusive.
-pub fn on_region(lo: f64, hi: f64, from: f64, to: f64) -> &'static str {
-    if lo.is_nan() || hi.is_nan() {
-        "inconclusive"
-    } else if from < lo && hi < to {
-        "agrees"
-    } else if hi <= from || lo >= to {
-        "differs"
-    } else {
-        "inconclusive"
-    }
+/// A permutation test of "no speed effect": of one class, or of every class (None).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedTest {
+    pub class: Option<RoadClass>,
+    /// The sum of one-way F statistics.
+    pub f: f64,
+    pub p: f64,
 }
 
-/// The permutation tests of "no speed effect", pooled and per class: (class or "", F sum, p).
-pub fn speed_tests(plan: &Plan, cases: &[(&Case, Vec<f64>)]) -> Vec<(String, f64, f64)> {
-    let names: Vec<&str> = classes(plan).iter().map(|c| c.name()).collect();
+/// The permutation tests of "no speed effect", pooled and per class.
+pub fn speed_tests(plan: &Plan, cases: &Values) -> Vec<SpeedTest> {
+    let names = classes(plan);
     std::iter::once(None)
         .chain(names.iter().map(|n| Some(*n)))
         .filter_map(|class| {
             let groups = speed_groups(plan, cases, class);
-            let label = class.unwrap_or("").to_string();
-            let mut r = crate::rng::stream(plan.seed, "report", &format!("speed permutation test {label}"));
+            let label = class.map_or("", |c| c.name());
+            let mut r = ::rng::stream(plan.seed, "report", &format!("speed permutation test {label}"));
             (!groups.is_empty()).then(|| {
                 let (f, p) = permutation_test(&groups, plan.statistics.permutations, &mut r);
-                (label, f, p)
+                SpeedTest { class, f, p }
             })
         })
         .collect()
 }
 
+/// "every class" or the class in words.
+fn of(class: Option<RoadClass>) -> String {
+    class.map_or_else(|| "every class".to_string(), |c| c.name().replace('_', " "))
+}
+
 /// The trend checks: each statement of the paper, pooled and per class where it is per class.
-pub fn checks(plan: &Plan, boot: &super::bootstrap::Bootstrapped, tests: &[(String, f64, f64)]) -> Vec<Check> {
-    let main = super::distribution::label(&plan.design.main_bridges);
+pub fn checks(plan: &Plan, boot: &Bootstrapped, tests: &[SpeedTest]) -> Vec<Check> {
+    let main = label(&plan.design.main_bridges);
     let mut out = Vec::new();
     // Each statement's check, from the bootstrap entry of its statistic (none: no check).
-    let mut add = |statistic: &str, class: &str, name: String, source: &str, threshold: f64, rule: String, region: (f64, f64)| {
-        let Some((ours, lo, hi)) = boot.get(statistic, &main, 0, class, "") else { return };
+    let mut add = |id: CheckId, statistic, class: Option<RoadClass>, name: String, source: &str, threshold: f64, rule: String, region: (f64, f64)| {
+        let key = Key::new(statistic, &main).classes(class);
+        let Some((ours, lo, hi)) = boot.get(&key) else { return };
         out.push(Check {
+            id,
             name,
             source: source.into(),
-            kind: REPRODUCTION,
-            basis: "statement",
+            kind: Kind::Reproduction,
+            basis: Basis::Statement,
             paper: threshold,
             ours,
             lo,
@@ -220,14 +230,14 @@ pub fn checks(plan: &Plan, boot: &super::bootstrap::Bootstrapped, tests: &[(Stri
             rule,
             verdict: on_region(lo, hi, region.0, region.1),
             required: false,
-            biased: boot.biased_at(statistic, &main, 0, class, ""),
+            biased: boot.biased_at(&key),
         })
     };
-    let of = |class: &str| if class.is_empty() { "every class".to_string() } else { class.replace('_', " ") };
-    let classes: Vec<String> = std::iter::once(String::new()).chain(classes(plan).iter().map(|c| c.name().to_string())).collect();
-    for c in &classes {
+    let classes: Vec<Option<RoadClass>> = std::iter::once(None).chain(classes(plan).into_iter().map(Some)).collect();
+    for &c in &classes {
         add(
-            "speed_ratio",
+            CheckId::SpeedRatio(c),
+            Statistic::SpeedRatio,
             c,
             format!("speed: largest over smallest normalised case mean, {}", of(c)),
             "Section 5.1, p. 24; Section 6, p. 27 (Figs. 7, 10, 12b)",
@@ -236,9 +246,10 @@ pub fn checks(plan: &Plan, boot: &super::bootstrap::Bootstrapped, tests: &[(Stri
             (0.0, CLEAR),
         );
     }
-    for c in &classes {
+    for &c in &classes {
         add(
-            "span_drop",
+            CheckId::SpanDrop(c),
+            Statistic::SpanDrop,
             c,
             format!("span: mean IM of the shortest bridge over the first at or past 16.76 m, {}", of(c)),
             "Section 6, p. 27 (Fig. 12a)",
@@ -248,9 +259,10 @@ pub fn checks(plan: &Plan, boot: &super::bootstrap::Bootstrapped, tests: &[(Stri
         );
     }
     let little = CLEAR - 1.0;
-    for c in &classes {
+    for &c in &classes {
         add(
-            "span_change",
+            CheckId::SpanChange(c),
+            Statistic::SpanChange,
             c,
             format!("span: relative change of the mean IM across the spans past 16.76 m, {}", of(c)),
             "Section 6, p. 27 (Fig. 12a)",
@@ -260,8 +272,9 @@ pub fn checks(plan: &Plan, boot: &super::bootstrap::Bootstrapped, tests: &[(Stri
         );
     }
     add(
-        "roughness_min_ratio",
-        "",
+        CheckId::RoughnessMinRatio,
+        Statistic::RoughnessMinRatio,
+        None,
         "roughness: smallest ratio of a class mean IM to the next smoother class's".into(),
         "Section 5.1, p. 24 (Figs. 7, 10, 12c)",
         1.0,
@@ -269,66 +282,50 @@ pub fn checks(plan: &Plan, boot: &super::bootstrap::Bootstrapped, tests: &[(Stri
         (1.0, f64::INFINITY),
     );
     add(
-        "shortest_largest_share",
-        "",
+        CheckId::ShortestLargestShare,
+        Statistic::ShortestLargestShare,
+        None,
         "span: share of (load case, speed, class) cells where the shortest bridge has the largest case mean".into(),
         "Section 5.1, p. 24",
         0.5,
         "\"most of the time Bridge 1 seems to produce the largest impact factors\": the share above one half".into(),
         (0.5, f64::INFINITY),
     );
-    let mut tested = Vec::new();
-    for (c, f, p) in tests {
-        let verdict = if *p < TEST_LEVEL { "differs" } else { "consistent" };
-        tested.push(Check {
-            name: format!("speed: permutation test of no speed effect, {}", of(c)),
+    for t in tests {
+        out.push(Check {
+            id: CheckId::SpeedTest(t.class),
+            name: format!("speed: permutation test of no speed effect, {}", of(t.class)),
             source: "Section 5.1, p. 24; Section 6, p. 27 (Figs. 7, 10, 12b)".into(),
-            kind: REPRODUCTION,
-            basis: "test",
+            kind: Kind::Reproduction,
+            basis: Basis::Test,
             paper: TEST_LEVEL,
-            ours: *p,
-            lo: *p,
-            hi: *p,
-            distance: *p - TEST_LEVEL,
+            ours: t.p,
+            lo: t.p,
+            hi: t.p,
+            distance: t.p - TEST_LEVEL,
             unit: "p-value minus the level",
             rule: format!(
-                "sum of one-way F statistics over (bridge, load case, class) = {f:.1}, {} permutations within each; p below {TEST_LEVEL}: differs (a speed effect is found); else consistent (none found, which is not proof of none)",
-                plan.statistics.permutations
+                "sum of one-way F statistics over (bridge, load case, class) = {:.1}, {} permutations within each; p below {TEST_LEVEL}: differs (a speed effect is found); else consistent (none found, which is not proof of none)",
+                t.f, plan.statistics.permutations
             ),
-            verdict,
+            verdict: if t.p < TEST_LEVEL { Verdict::Differs } else { Verdict::Consistent },
             required: false,
             biased: None,
         });
     }
-    out.extend(tested);
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_region_verdict_needs_the_whole_interval() {
-        assert_eq!(on_region(1.3, 1.5, 1.25, f64::INFINITY), "agrees");
-        assert_eq!(on_region(1.0, 1.2, 1.25, f64::INFINITY), "differs");
-        assert_eq!(on_region(1.2, 1.3, 1.25, f64::INFINITY), "inconclusive");
-        assert_eq!(on_region(-0.5, 0.5, -0.25, 0.25), "inconclusive");
-        assert_eq!(on_region(0.3, 0.5, -0.25, 0.25), "differs");
-        assert_eq!(on_region(f64::NAN, 0.5, -0.25, 0.25), "inconclusive");
-    }
 }
 
 #[cfg(test)]
 mod on_data {
     use super::*;
-    use crate::engine::{Column, Table};
-    use crate::stages::bootstrap::Data;
+    use crate::sample::Data;
+    use ::engine::{Column, Table};
 
     /// The paper's design with impact factors made from a shape: IM = class level x span factor
     /// x speed factor x (1 + noise), 20 replicates, deterministic noise of +-20 %.
     fn data(speed_factor: impl Fn(f64) -> f64, span_factor: impl Fn(u32) -> f64) -> (Plan, Table) {
-        let plan = Plan::parse(include_str!("../../pipeline.toml"), std::path::Path::new("pipeline.toml")).unwrap();
+        let plan = Plan::parse(include_str!("../../../pipeline.toml"), std::path::Path::new("pipeline.toml")).unwrap();
         let (mut b, mut l, mut s, mut c, mut im) = (vec![], vec![], vec![], vec![], vec![]);
         let mut k = 0u64;
         for &bridge in &plan.design.main_bridges {
@@ -357,8 +354,8 @@ mod on_data {
         (plan, t)
     }
 
-    fn stat(out: &[(Key, f64)], name: &str) -> f64 {
-        out.iter().find(|(k, _)| k.statistic == name && k.road_class.is_empty() && k.speed_kmh.is_nan()).unwrap().1
+    fn stat(out: &[(Key, f64)], name: Statistic) -> f64 {
+        out.iter().find(|(k, _)| k.statistic == name && k.road_class.is_none() && k.speed_kmh.is_none()).unwrap().1
     }
 
     #[test]
@@ -369,14 +366,14 @@ mod on_data {
         let d = Data::new(&t).unwrap();
         let cases = d.observed();
         let out = statistics(&plan, &cases, "1-5");
-        assert!((stat(&out, "speed_ratio") - 2.0).abs() < 0.05, "{}", stat(&out, "speed_ratio"));
-        assert!((stat(&out, "span_drop") - 2.0).abs() < 0.05, "{}", stat(&out, "span_drop"));
-        assert!(stat(&out, "span_change").abs() < 0.02, "{}", stat(&out, "span_change"));
-        assert!((stat(&out, "roughness_min_ratio") - 2.0).abs() < 0.1, "{}", stat(&out, "roughness_min_ratio"));
-        assert_eq!(stat(&out, "shortest_largest_share"), 1.0);
+        assert!((stat(&out, Statistic::SpeedRatio) - 2.0).abs() < 0.05, "{}", stat(&out, Statistic::SpeedRatio));
+        assert!((stat(&out, Statistic::SpanDrop) - 2.0).abs() < 0.05, "{}", stat(&out, Statistic::SpanDrop));
+        assert!(stat(&out, Statistic::SpanChange).abs() < 0.02, "{}", stat(&out, Statistic::SpanChange));
+        assert!((stat(&out, Statistic::RoughnessMinRatio) - 2.0).abs() < 0.1, "{}", stat(&out, Statistic::RoughnessMinRatio));
+        assert_eq!(stat(&out, Statistic::ShortestLargestShare), 1.0);
         let tests = speed_tests(&plan, &cases);
         assert_eq!(tests.len(), 6);
-        assert!(tests.iter().all(|t| t.2 <= 0.01), "{tests:?}");
+        assert!(tests.iter().all(|t| t.p <= 0.01), "{tests:?}");
     }
 
     #[test]
@@ -385,9 +382,9 @@ mod on_data {
         let d = Data::new(&t).unwrap();
         let cases = d.observed();
         let out = statistics(&plan, &cases, "1-5");
-        assert!(stat(&out, "speed_ratio") < 1.1, "{}", stat(&out, "speed_ratio"));
-        assert!((stat(&out, "span_drop") - 1.0).abs() < 0.1);
-        let pooled = speed_tests(&plan, &cases).into_iter().find(|t| t.0.is_empty()).unwrap();
-        assert!(pooled.2 > 0.05, "{pooled:?}");
+        assert!(stat(&out, Statistic::SpeedRatio) < 1.1, "{}", stat(&out, Statistic::SpeedRatio));
+        assert!((stat(&out, Statistic::SpanDrop) - 1.0).abs() < 0.1);
+        let pooled = speed_tests(&plan, &cases).into_iter().find(|t| t.class.is_none()).unwrap();
+        assert!(pooled.p > 0.05, "{pooled:?}");
     }
 }

@@ -3,7 +3,7 @@
 //! outlines, so it reads the same in any browser, offline) and the PNG rasterised from it. One
 //! drawing, two files, both byte-stable.
 //!
-//! Text uses only the DejaVu Sans font embedded in the binary (`src/plot/fonts`), for plotters'
+//! Text uses only the DejaVu Sans font embedded in the binary (`crates/plot/src/fonts`), for plotters'
 //! layout estimates (`ab_glyph`) and for resvg's shaping alike, never the host's fonts, so a
 //! figure is byte-identical on every host and can be cached by content like every other
 //! artifact. Tick labels carry no needless ".0" and never "-0" ([`tick`]); a legend goes to the
@@ -16,6 +16,9 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
+
+/// A colour of a series (plotters' own type, so the charts need no plotters of their own).
+pub use plotters::style::RGBColor;
 
 const FONT: &[u8] = include_bytes!("fonts/DejaVuSans.ttf");
 static INIT: Once = Once::new();
@@ -661,7 +664,7 @@ fn encode(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
 
 /// The tests' PNG reader, shared with the integration tests.
 #[cfg(test)]
-#[path = "../../tests/common/inspect.rs"]
+#[path = "../../../tests/common/inspect.rs"]
 pub(crate) mod inspect;
 
 #[cfg(test)]
@@ -729,7 +732,7 @@ mod tests {
     fn no_text_is_drawn_smaller_than_the_smallest_font_the_print_size_is_made_for() {
         // `scale` makes SMALLEST_FONT print at 6 pt: a smaller literal size would print smaller.
         let mut sizes = 0;
-        for (file, src) in [("mod.rs", include_str!("mod.rs")), ("tornado.rs", include_str!("tornado.rs"))] {
+        for (file, src) in [("lib.rs", include_str!("lib.rs")), ("tornado.rs", include_str!("tornado.rs"))] {
             for (i, _) in src.match_indices("(\"sans-serif\", ") {
                 let rest = &src[i + "(\"sans-serif\", ".len()..];
                 let size = rest.split(')').next().unwrap().trim();

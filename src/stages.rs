@@ -1,33 +1,15 @@
 //! The paper's DAG, wired: each stage with the function that cuts the slice of the plan it
-//! reads (hashed into its key), and its package's code fingerprint.
+//! reads (hashed into its key), and its package's code fingerprint. The DAG itself is drawn
+//! once, in ARCHITECTURE.md.
 //!
-//! ```text
-//! modes ──┐
-//!         ├─> coupled ──┐
-//! profiles┘             ├─> impact -> distribution -> confidence -> report -> figures
-//!            response ──┘  (another response than the paper's: `[response] kind`)
-//! ```
-//!
-//! `modes`, `profiles` and `coupled` are crates of their own (`crates/stage-*`): what they link
-//! is what their fingerprints cover, so an edit of the statistics or of this application never
-//! reruns them. The statistics stages are this package's: they link everything and rerun on
-//! any edit of it, in about a second.
-
-pub mod bootstrap;
-pub mod confidence;
-pub mod distribution;
-pub mod figures;
-pub mod girder;
-pub mod impact;
-pub mod paper;
-pub mod refit;
-pub mod reliability;
-pub mod reliability_report;
-pub mod report;
-pub mod trends;
+//! Every stage is in a crate of its own (`crates/stage-*`): what it links is what its
+//! fingerprint covers, so an edit of this application (the command line, the page) reruns
+//! none of them.
 
 use crate::engine::{wire, Pipeline};
 use crate::plan::{Bridge, Plan};
+use crate::stage_figures as figures;
+use crate::stage_statistics::{confidence, distribution, impact, reliability, report};
 use crate::study::{Settings, Spans};
 
 /// The study's pipeline, in dependency order.
@@ -115,7 +97,7 @@ mod tests {
 
     #[test]
     fn a_profile_does_not_depend_on_the_other_cases() {
-        let text = include_str!("../../pipeline.toml");
+        let text = include_str!("../pipeline.toml");
         let full = Plan::parse(text, std::path::Path::new("a.toml")).unwrap();
         let small = Plan::parse(
             &text.replace("speeds_kmh = [30, 45, 60, 75, 90, 105, 120]", "speeds_kmh = [60]").replace("replicates = 20", "replicates = 3"),
