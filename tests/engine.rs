@@ -364,6 +364,73 @@ fn a_bad_dag_is_refused() {
     assert_eq!(pipeline().closure(&["b".into()]).unwrap(), [0, 1]);
 }
 
+/// Handles: a stage that reads an output its producer does not declare, or whose reads are not
+/// its dependencies, is refused when the pipeline is built; a stage that writes an output it
+/// does not declare fails its run, and nothing of it is cached.
+#[test]
+fn reads_and_writes_by_handle_are_checked() {
+    use repro::engine::Handle;
+    const OUT: Handle = Handle::new("w", "out");
+    const DECK: Handle = Handle::family("w", "deck_b");
+    struct W(&'static str);
+    impl Stage for W {
+        type Params = ();
+        const ID: &'static str = "w";
+        const PACKAGE: &'static str = "pkg-a";
+        const DEPS: &'static [&'static str] = &[];
+        const WRITES: &'static [Handle] = &[OUT, DECK];
+        fn run(&self, _: &(), _: &Ctx) -> Result<Vec<Output>, StageError> {
+            Ok(vec![Output::table(self.0, &one(1), None)?, Output::table("deck_b2", &one(2), None)?])
+        }
+    }
+    struct R<const N: usize>;
+    const READS: [&[Handle]; 3] = [&[OUT], &[Handle::new("w", "other")], &[]];
+    impl<const N: usize> Stage for R<N> {
+        type Params = ();
+        const ID: &'static str = "r";
+        const PACKAGE: &'static str = "pkg-b";
+        const DEPS: &'static [&'static str] = if N == 2 { &["w", "x"] } else { &["w"] };
+        const READS: &'static [Handle] = READS[N % 2];
+        fn run(&self, _: &(), ctx: &Ctx) -> Result<Vec<Output>, StageError> {
+            Ok(vec![Output::table("out", &ctx.read(OUT)?, None)?, Output::table("deck", &ctx.read_of(DECK, "2")?, None)?])
+        }
+    }
+    struct X;
+    impl Stage for X {
+        type Params = ();
+        const ID: &'static str = "x";
+        const PACKAGE: &'static str = "pkg-c";
+        const DEPS: &'static [&'static str] = &[];
+        fn run(&self, _: &(), _: &Ctx) -> Result<Vec<Output>, StageError> {
+            Ok(vec![])
+        }
+    }
+    let pr = prints();
+    let p = |w: W, r: Box<dyn repro::engine::Node<P>>| Pipeline::new(vec![wire(X, |_: &P| (), &pr), wire(w, |_: &P| (), &pr), r]);
+    // A declared read of a declared output: built, run, and the family member read.
+    let good = p(W("out"), wire(R::<0>, |_: &P| (), &pr)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let plan = P::new(1, 1, &[]);
+    let walk = Walk { pipeline: &good, plan: &plan, store: &store, progress: false };
+    let r = walk.walk(&["r".into()], Mode::Execute).unwrap();
+    assert!(r.iter().all(|r| matches!(r.state, repro::engine::State::Computed { .. })), "{:?}", r.iter().map(|r| &r.state).collect::<Vec<_>>());
+    // A read its producer does not declare; reads that are not the dependencies.
+    let e = p(W("out"), wire(R::<1>, |_: &P| (), &pr)).err().unwrap();
+    assert!(e.contains("reads w/other") && e.contains("does not declare"), "{e}");
+    let e = p(W("out"), wire(R::<2>, |_: &P| (), &pr)).err().unwrap();
+    assert!(e.contains("declares the dependencies"), "{e}");
+    // An output the producer does not declare fails its run; nothing downstream runs.
+    let bad = p(W("stray"), wire(R::<0>, |_: &P| (), &pr)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let store = Store::new(dir.path());
+    let walk = Walk { pipeline: &bad, plan: &plan, store: &store, progress: false };
+    let r = walk.walk(&["r".into()], Mode::Execute).unwrap();
+    let w = r.iter().find(|r| r.stage == "w").unwrap();
+    assert!(matches!(&w.state, repro::engine::State::Failed(m) if m.contains("wrote stray")), "{:?}", w.state);
+    assert!(!r.iter().any(|r| r.stage == "r" && matches!(r.state, repro::engine::State::Computed { .. })));
+}
+
 /// The first failed case write stops the stage: nothing more starts, the error names the path,
 /// and nothing after it runs. (A regular file where the case directory should be makes every
 /// case write fail, on any filesystem and as any user.)

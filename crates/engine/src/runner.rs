@@ -38,6 +38,12 @@ impl<P> Pipeline<P> {
                     return Err(format!("stage {}: it reads outputs of {read:?} but declares the dependencies {deps:?}", s.id()));
                 }
             }
+            for h in s.reads() {
+                let producer = stages[..i].iter().find(|t| t.id() == h.stage).expect("a dependency, checked above");
+                if !producer.writes().is_empty() && !producer.writes().contains(h) {
+                    return Err(format!("stage {} reads {}/{}, which stage {} does not declare it writes", s.id(), h.stage, h.name, h.stage));
+                }
+            }
         }
         Ok(Self { stages })
     }
@@ -273,7 +279,14 @@ impl<P: Sync> Walk<'_, P> {
         let t0 = Instant::now();
         let scope = if let Mode::Shard(s) = mode { Scope::Shard(s) } else { Scope::All };
         let ctx = self.ctx(stage, &pre, &inputs, scope);
-        match stage.run_plan(self.plan, &ctx).and_then(|outs| self.commit(&pre, &key, outs, &ctx, t0)) {
+        let declared = |outs: Vec<super::stage::Output>| {
+            let w = stage.writes();
+            match outs.iter().find(|o| !w.is_empty() && !w.iter().any(|h| h.names(&o.name))) {
+                Some(o) => Err(StageError::failed(format!("stage {} wrote {}, which it does not declare among its outputs", stage.id(), o.name))),
+                None => Ok(outs),
+            }
+        };
+        match stage.run_plan(self.plan, &ctx).and_then(declared).and_then(|outs| self.commit(&pre, &key, outs, &ctx, t0)) {
             Ok(outputs) => {
                 let wall_s = t0.elapsed().as_secs_f64();
                 report.summary = stage.summary(&outputs);

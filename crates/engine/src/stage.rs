@@ -46,12 +46,30 @@ impl StageError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Handle {
     pub stage: &'static str,
+    /// The output's name, or for a family the prefix of its members' names.
     pub name: &'static str,
+    /// A family of outputs, one for each id: `deck_b` + `2`.
+    pub family: bool,
 }
 
 impl Handle {
     pub const fn new(stage: &'static str, name: &'static str) -> Handle {
-        Handle { stage, name }
+        Handle { stage, name, family: false }
+    }
+
+    /// A family of outputs named `prefix` followed by an id (a bridge's: `deck_b2`).
+    pub const fn family(stage: &'static str, prefix: &'static str) -> Handle {
+        Handle { stage, name: prefix, family: true }
+    }
+
+    /// Whether an output named `name` is this handle's: the name itself, or for a family the
+    /// prefix followed by digits.
+    pub fn names(&self, name: &str) -> bool {
+        if self.family {
+            name.strip_prefix(self.name).is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+        } else {
+            name == self.name
+        }
     }
 }
 
@@ -99,6 +117,11 @@ pub trait Stage: Sync {
     /// The upstream outputs the stage reads by handle. When given, [`super::Pipeline::new`]
     /// checks that their stages are exactly [`Stage::DEPS`].
     const READS: &'static [Handle] = &[];
+    /// The outputs the stage writes that others read, by handle (a family stands for its
+    /// members: `deck_b2`, `deck_b5`). When given, [`super::Pipeline::new`] checks that
+    /// every handle a stage reads is among its producer's, and the runner that every output of
+    /// a run is one of them.
+    const WRITES: &'static [Handle] = &[];
     /// Bump to force a recompute when nothing else in the key would change.
     const VERSION: u32 = 1;
     fn run(&self, params: &Self::Params, ctx: &Ctx) -> Result<Vec<Output>, StageError>;
@@ -113,6 +136,7 @@ pub trait Node<P>: Sync {
     fn id(&self) -> &'static str;
     fn deps(&self) -> &'static [&'static str];
     fn reads(&self) -> &'static [Handle];
+    fn writes(&self) -> &'static [Handle];
     fn version(&self) -> u32;
     /// The package whose closure is the stage's code fingerprint.
     fn package(&self) -> &'static str;
@@ -150,6 +174,9 @@ impl<P, S: Stage> Node<P> for Wired<S, P> {
     }
     fn reads(&self) -> &'static [Handle] {
         S::READS
+    }
+    fn writes(&self) -> &'static [Handle] {
+        S::WRITES
     }
     fn version(&self) -> u32 {
         S::VERSION
@@ -242,10 +269,10 @@ impl Ctx<'_> {
         self.table(handle.stage, handle.name)
     }
 
-    /// The upstream table of a family of outputs named `handle.name` + `suffix` (one a bridge:
-    /// `deck_b` + `2`).
-    pub fn read_of(&self, handle: Handle, suffix: &str) -> Result<Table, StageError> {
-        self.table(handle.stage, &format!("{}{suffix}", handle.name))
+    /// The member `id` of a family of upstream outputs (`deck_b` + `2`).
+    pub fn read_of(&self, handle: Handle, id: &str) -> Result<Table, StageError> {
+        debug_assert!(handle.family, "{}/{} is one output, not a family", handle.stage, handle.name);
+        self.table(handle.stage, &format!("{}{id}", handle.name))
     }
 
     /// The running stage's code fingerprint (its package's closure), for a provenance record.

@@ -19,14 +19,25 @@ use serde::{Deserialize, Serialize};
 
 use config::Design;
 use coupled::{check_step, History, ModalBridge, Work};
-use engine::{CaseSpec, Column, Ctx, Output, Stage, StageError, Table};
+use engine::{CaseSpec, Column, Ctx, Handle, Output, Stage, StageError, Table};
 use road::measured::Uniform;
 use road::psd::PAPER_W;
 use road::{Profile, ProfileSpec, Psd};
-use study::{self, cells, modal_bridge, read_bridge, Cell, RoadSpec, Settings, WindowSpec};
+use study::{self, cells, modal_bridge, read_bridge_of, Cell, RoadSpec, Settings, WindowSpec};
 use vehicle::{TruckSpec, VehicleModel};
 
 pub const ID: &str = "coupled";
+
+/// Every crossing's maxima at every girder (`coupled.parquet`).
+pub const COUPLED: Handle = Handle::new(ID, "coupled");
+/// The history of the crossing kept whole (`crossing_sample.parquet`).
+pub const HISTORY: Handle = Handle::new(ID, "history");
+
+/// What coupled reads of the profiles stage (not linked: its tables, not its code, rerun the
+/// crossings; the pipeline checks each is among that stage's outputs), beside the modes
+/// stage's tables that `study::read_bridge_of` reads.
+pub const PROFILE_SPECS: Handle = Handle::new("profiles", "specs");
+pub const PROFILE_ROAD: Handle = Handle::new("profiles", "road");
 
 pub struct Coupled;
 
@@ -174,15 +185,17 @@ impl Stage for Coupled {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "profiles"];
+    const READS: &'static [Handle] = &[study::MODES_DECK, study::MODES_GIRDERS, study::MODES_SPECTRUM, PROFILE_SPECS, PROFILE_ROAD];
+    const WRITES: &'static [Handle] = &[COUPLED, HISTORY];
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let truck = plan.truck.model();
         let cases = cells(&plan.design);
-        let specs = ctx.table("profiles", "specs")?;
+        let specs = ctx.read(PROFILE_SPECS)?;
         let ids = specs.strs("case")?;
         let row_of: BTreeMap<&str, usize> = ids.iter().enumerate().map(|(i, s)| (s.as_str(), i)).collect();
         let file_road = specs.column("source").is_ok() && specs.strs("source")?.iter().any(|s| s == "file");
-        let data = if file_road { Some(road_data(&ctx.table("profiles", "road")?)?) } else { None };
+        let data = if file_road { Some(road_data(&ctx.read(PROFILE_ROAD)?)?) } else { None };
         // Each bridge and load case, prepared once and shared by its cases.
         let mut keys = Vec::new();
         for b in plan.design.bridges() {
@@ -194,9 +207,7 @@ impl Stage for Coupled {
             .par_iter()
             .map(|&(b, lc)| {
                 let r = (|| {
-                    let t = |n: &str| ctx.table("modes", &format!("{n}_b{b}"));
-                    let data =
-                        read_bridge(&t("deck")?, &t("girders")?, &t("spectrum")?).map_err(|e| StageError::failed(format!("bridge {b}: {e}")))?;
+                    let data = read_bridge_of(ctx, b)?;
                     let mb = modal_bridge(&plan.settings, &data, &truck, &plan.settings.lanes(lc))
                         .map_err(|e| StageError::failed(format!("bridge {b}, load case {lc}: {e}")))?;
                     // The step against this bridge's modes, once, before any crossing starts.
@@ -271,8 +282,8 @@ impl Stage for Coupled {
             .map_err(|e| StageError::failed(format!("history case {}: {e}", hc.id())))?;
         let history = r.history.ok_or_else(|| StageError::failed("the history case recorded no history"))?;
         Ok(vec![
-            Output::table("coupled", &table(&cases, &results), Some("coupled.parquet"))?,
-            Output::table("history", &history_table(&history), Some("crossing_sample.parquet"))?,
+            Output::of(COUPLED, &table(&cases, &results), Some("coupled.parquet"))?,
+            Output::of(HISTORY, &history_table(&history), Some("crossing_sample.parquet"))?,
         ])
     }
 }
@@ -343,42 +354,17 @@ pub fn run_case(s: &Settings, mb: &ModalBridge, truck: &VehicleModel, c: &Cell, 
 }
 
 fn table(cases: &[Cell], results: &[CaseResult]) -> Table {
-    let mut t: (Vec<i64>, Vec<i64>, Vec<f64>, Vec<String>, Vec<i64>, Vec<i64>) = Default::default();
-    let mut v: [Vec<f64>; 4] = Default::default();
-    let mut lift = Vec::new();
-    let (mut air, mut sep) = (Vec::new(), Vec::new());
-    for (c, r) in cases.iter().zip(results) {
-        for g in 0..r.rd_m.len() {
-            t.0.push(c.bridge as i64);
-            t.1.push(c.load_case as i64);
-            t.2.push(c.speed_kmh);
-            t.3.push(c.class.name().to_string());
-            t.4.push(c.replicate as i64);
-            t.5.push(g as i64 + 1);
-            v[0].push(r.rd_m[g]);
-            v[1].push(r.rs_m[g]);
-            v[2].push(r.rs_modal_m[g]);
-            v[3].push(r.min_tyre_force_n);
-            lift.push(r.liftoff);
-            air.push(r.airborne_fraction);
-            sep.push(r.separations as i64);
-        }
-    }
-    let [rd, rs, rsm, mint] = v;
-    Table::new()
-        .with("bridge", Column::I64(t.0))
-        .with("load_case", Column::I64(t.1))
-        .with("speed_kmh", Column::F64(t.2))
-        .with("road_class", Column::Str(t.3))
-        .with("replicate", Column::I64(t.4))
-        .with("girder", Column::I64(t.5))
-        .with("rd_m", Column::F64(rd))
-        .with("rs_m", Column::F64(rs))
-        .with("rs_modal_m", Column::F64(rsm))
-        .with("min_tyre_force_n", Column::F64(mint))
-        .with("liftoff", Column::Bool(lift))
-        .with("airborne_fraction", Column::F64(air))
-        .with("separations", Column::I64(sep))
+    let per_girder =
+        |f: &dyn Fn(&CaseResult, usize) -> f64| results.iter().flat_map(|r| (0..r.rd_m.len()).map(move |g| f(r, g))).collect::<Vec<f64>>();
+    let each = |r: &CaseResult| std::iter::repeat_n((), r.rd_m.len());
+    study::columns::per_girder(cases, &results.iter().map(|r| r.rd_m.len()).collect::<Vec<_>>())
+        .with("rd_m", Column::F64(per_girder(&|r, g| r.rd_m[g])))
+        .with("rs_m", Column::F64(per_girder(&|r, g| r.rs_m[g])))
+        .with("rs_modal_m", Column::F64(per_girder(&|r, g| r.rs_modal_m[g])))
+        .with("min_tyre_force_n", Column::F64(per_girder(&|r, _| r.min_tyre_force_n)))
+        .with("liftoff", Column::Bool(results.iter().flat_map(|r| each(r).map(|_| r.liftoff)).collect()))
+        .with("airborne_fraction", Column::F64(per_girder(&|r, _| r.airborne_fraction)))
+        .with("separations", Column::I64(results.iter().flat_map(|r| each(r).map(|_| r.separations as i64)).collect()))
 }
 
 #[cfg(test)]

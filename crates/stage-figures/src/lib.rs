@@ -5,13 +5,27 @@
 use serde::Serialize;
 
 use ::codes::{aashto_standard_capped, AASHTO_LRFD};
-use ::engine::{Ctx, Output, Publish, Stage, StageError, Table};
+use ::engine::{Ctx, Handle, Output, Publish, Stage, StageError, Table};
 use ::plan::{Design, FiguresPlan, Plan, ResponseKind, StatisticsPlan};
 use ::plot::{self, Bars, Chart, Print, Series, COLORS};
 use ::road::RoadClass;
 use ::stats::{Dist, Family};
 use ::study::Spans;
-use stage_statistics::catalogue::FIGURES;
+use stage_statistics::catalogue;
+use stage_statistics::distribution::CHI_SQUARE;
+use stage_statistics::impact::{IMPACT_FACTORS, IM_MEANS, STATIC};
+use stage_statistics::reliability::RELIABILITY;
+use stage_statistics::report::BOOTSTRAP;
+
+/// What the figures read of the crossing stages (not linked: their tables, not their code;
+/// the pipeline checks each is among its producer's outputs).
+pub const MODES: Handle = Handle::new("modes", "modes");
+pub const PROFILE_SAMPLE: Handle = Handle::new("profiles", "sample");
+pub const HISTORY: Handle = Handle::new("coupled", "history");
+
+/// Every table the figures read.
+const READS: [Handle; 10] =
+    [::study::MODES_DECK, MODES, PROFILE_SAMPLE, HISTORY, STATIC, IM_MEANS, IMPACT_FACTORS, CHI_SQUARE, RELIABILITY, BOOTSTRAP];
 
 pub const ID: &str = "figures";
 
@@ -561,14 +575,15 @@ impl Stage for Figures {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     /// The report's bootstrap gives Fig. 12's intervals.
-    const DEPS: &'static [&'static str] = &["modes", "profiles", "coupled", "impact", "distribution", "confidence", "reliability", "report"];
+    const DEPS: &'static [&'static str] = &["modes", "profiles", "coupled", "impact", "distribution", "reliability", "report"];
+    const READS: &'static [Handle] = &READS;
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
-        let stat = ctx.table("impact", "static")?;
-        let means = ctx.table("impact", "im_means")?;
-        let ims = ctx.table("impact", "impact_factors")?;
-        let chi = ctx.table("distribution", "chi_square")?;
-        let file = |stem: &str| FIGURES.iter().find(|(f, _)| f.starts_with(stem)).map(|(f, _)| f.to_string()).expect("listed in report::FIGURES");
+        let stat = ctx.read(STATIC)?;
+        let means = ctx.read(IM_MEANS)?;
+        let ims = ctx.read(IMPACT_FACTORS)?;
+        let chi = ctx.read(CHI_SQUARE)?;
+        let file = |stem: &str| catalogue::file(stem).map(str::to_string).expect("listed in catalogue::FIGURES");
         let mut out = Vec::new();
         // Every figure twice, from one drawing: the PNG and, beside it, the SVG.
         let mut put = |stem: &str, charts: Vec<Chart>| -> Result<(), StageError> {
@@ -586,12 +601,12 @@ impl Stage for Figures {
             put(i, fig_im_speed(plan, &means, lc)?)?;
             put(h, fig_histograms(plan, &ims, &chi, lc)?)?;
         }
-        put("fig12", fig_parameters(plan, &ctx.table("report", "bootstrap")?)?)?;
+        put("fig12", fig_parameters(plan, &ctx.read(BOOTSTRAP)?)?)?;
         let b = plan.figures.mode_shapes_bridge;
-        put("mode_shapes", fig_modes(&ctx.table("modes", &format!("deck_b{b}"))?, &ctx.table("modes", "modes")?, b, plan.figures.modes_shown)?)?;
-        put("profiles_", vec![fig_profiles(&ctx.table("profiles", "sample")?)?])?;
-        put("crossing_", vec![fig_crossing(&ctx.table("coupled", "history")?, &plan.history_case)?])?;
-        let rel = ctx.table("reliability", "reliability")?;
+        put("mode_shapes", fig_modes(&ctx.read_of(::study::MODES_DECK, &b.to_string())?, &ctx.read(MODES)?, b, plan.figures.modes_shown)?)?;
+        put("profiles_", vec![fig_profiles(&ctx.read(PROFILE_SAMPLE)?)?])?;
+        put("crossing_", vec![fig_crossing(&ctx.read(HISTORY)?, &plan.history_case)?])?;
+        let rel = ctx.read(RELIABILITY)?;
         let target = rel.f64s("target_beta")?.first().copied().unwrap_or(f64::NAN);
         put("reliability", fig_reliability(plan, &rel, target)?)?;
         Ok(out)

@@ -20,9 +20,19 @@ use bridge::field::DeckField;
 use bridge::modal::{influence_fields, modes, Mode, ModeKind};
 use bridge::model::Mesh;
 use bridge::plan::{Bridge, ModesPlan};
-use engine::{Artifact, Column, Ctx, Output, Stage, StageError, Table};
+use engine::{Artifact, Column, Ctx, Handle, Output, Stage, StageError, Table};
 
 pub const ID: &str = "modes";
+
+/// Every mode of every bridge (`modes.parquet`).
+pub const MODES: Handle = Handle::new(ID, "modes");
+/// Each bridge's fundamental frequency, modelled and calibrated (`modes_f1.parquet`).
+pub const F1: Handle = Handle::new(ID, "f1");
+/// One bridge's deck fields, girder lines and spectrum: the name is followed by the bridge id
+/// (`deck_b2`).
+pub const DECK: Handle = Handle::family(ID, "deck_b");
+pub const GIRDERS: Handle = Handle::family(ID, "girders_b");
+pub const SPECTRUM: Handle = Handle::family(ID, "spectrum_b");
 
 pub struct Modes;
 
@@ -127,18 +137,19 @@ impl Stage for Modes {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &[];
+    const WRITES: &'static [Handle] = &[MODES, F1, DECK, GIRDERS, SPECTRUM];
 
     fn run(&self, plan: &Params, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let (solved, scale) = compute(plan)?;
         let mut outs = vec![
-            Output::table("modes", &modes_table(&solved, &scale), Some("modes.parquet"))?,
-            Output::table("f1", &f1_table(&plan.bridges, &solved, &scale), Some("modes_f1.parquet"))?,
+            Output::of(MODES, &modes_table(&solved, &scale), Some("modes.parquet"))?,
+            Output::of(F1, &f1_table(&plan.bridges, &solved, &scale), Some("modes_f1.parquet"))?,
         ];
         for (s, k) in solved.iter().zip(&scale) {
             let (deck, girders, spectrum) = tables_of(s, *k);
-            outs.push(Output::table(&format!("deck_b{}", s.id), &deck, None)?);
-            outs.push(Output::table(&format!("girders_b{}", s.id), &girders, None)?);
-            outs.push(Output::table(&format!("spectrum_b{}", s.id), &spectrum, None)?);
+            outs.push(Output::table(&format!("{}{}", DECK.name, s.id), &deck, None)?);
+            outs.push(Output::table(&format!("{}{}", GIRDERS.name, s.id), &girders, None)?);
+            outs.push(Output::table(&format!("{}{}", SPECTRUM.name, s.id), &spectrum, None)?);
         }
         Ok(outs)
     }

@@ -16,11 +16,20 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use config::{Design, RoadPlan, Source};
-use engine::{Column, Ctx, Output, Stage, StageError, Table};
+use engine::{Column, Ctx, Handle, Output, Stage, StageError, Table};
 use road::{spectrum, Profile, ProfileSpec, Psd, RoadClass};
 use study::{cells, profile_of, spec_of, Cell, RoadSpec};
 
 pub const ID: &str = "profiles";
+
+/// Every crossing's road: its specification (the key of its profile).
+pub const SPECS: Handle = Handle::new(ID, "specs");
+/// A sample profile of each class (`profiles_sample.parquet`).
+pub const SAMPLE: Handle = Handle::new(ID, "sample");
+/// Every profile's statistics (`profiles_stats.parquet`).
+pub const STATS: Handle = Handle::new(ID, "stats");
+/// A measured road, when the design reads one.
+pub const ROAD: Handle = Handle::new(ID, "road");
 
 pub struct Profiles;
 
@@ -50,6 +59,7 @@ impl Stage for Profiles {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &[];
+    const WRITES: &'static [Handle] = &[SPECS, SAMPLE, STATS, ROAD];
 
     fn run(&self, plan: &Params, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let cases = cells(&plan.design);
@@ -58,9 +68,9 @@ impl Stage for Profiles {
         }
         let specs: Vec<RoadSpec> = cases.iter().map(|c| plan.spec(c)).collect();
         let mut out = vec![
-            Output::table("specs", &specs_table(plan, &cases, &specs), None)?,
-            Output::table("sample", &sample_table(plan, &cases, &specs), Some("profiles_sample.parquet"))?,
-            Output::table("stats", &stats_table(plan, &cases, &specs), Some("profiles_stats.parquet"))?,
+            Output::of(SPECS, &specs_table(plan, &cases, &specs), None)?,
+            Output::of(SAMPLE, &sample_table(plan, &cases, &specs), Some("profiles_sample.parquet"))?,
+            Output::of(STATS, &stats_table(plan, &cases, &specs), Some("profiles_stats.parquet"))?,
         ];
         if let Some(m) = plan.road.measured.as_ref().filter(|m| m.source == Source::File) {
             let u = &m.profile;
@@ -69,7 +79,7 @@ impl Stage for Profiles {
                 .with("x0_m", Column::F64(vec![u.x0_m; n]))
                 .with("spacing_m", Column::F64(vec![u.spacing_m; n]))
                 .with("elevation_m", Column::F64(u.elevation_m.clone()));
-            out.push(Output::table("road", &t, None)?);
+            out.push(Output::of(ROAD, &t, None)?);
         }
         Ok(out)
     }

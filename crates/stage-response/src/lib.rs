@@ -33,11 +33,14 @@ use bridge::model::Mesh;
 use config::{Design, RoadPlan};
 use coupled::bridge::{HermiteLine, Line};
 use coupled::ModalBridge;
-use engine::{CaseSpec, Column, Ctx, Output, Stage, StageError, Table};
+use engine::{CaseSpec, Column, Ctx, Handle, Output, Stage, StageError};
 use study::{Cell, Settings};
 use vehicle::TruckSpec;
 
 pub const ID: &str = "response";
+
+/// Every crossing's dynamic and static response at every girder.
+pub const RESPONSE: Handle = Handle::new(ID, "response");
 
 pub struct Response;
 
@@ -231,6 +234,7 @@ impl Stage for Response {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &[];
+    const WRITES: &'static [Handle] = &[RESPONSE];
 
     fn run(&self, p: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let cells: Vec<Cell> = if p.kind == Kind::MidspanDeflection { Vec::new() } else { study::cells(&p.design) };
@@ -258,29 +262,11 @@ impl Stage for Response {
             }
             Ok(CaseResult { rd, rs })
         })?;
-        let mut t: (Vec<i64>, Vec<i64>, Vec<f64>, Vec<String>, Vec<i64>, Vec<i64>, Vec<f64>, Vec<f64>) = Default::default();
-        for (c, r) in cells.iter().zip(&results) {
-            for g in 0..r.rd.len() {
-                t.0.push(c.bridge as i64);
-                t.1.push(c.load_case as i64);
-                t.2.push(c.speed_kmh);
-                t.3.push(c.class.name().to_string());
-                t.4.push(c.replicate as i64);
-                t.5.push(g as i64 + 1);
-                t.6.push(r.rd[g]);
-                t.7.push(r.rs[g]);
-            }
-        }
-        let table = Table::new()
-            .with("bridge", Column::I64(t.0))
-            .with("load_case", Column::I64(t.1))
-            .with("speed_kmh", Column::F64(t.2))
-            .with("road_class", Column::Str(t.3))
-            .with("replicate", Column::I64(t.4))
-            .with("girder", Column::I64(t.5))
-            .with("rd", Column::F64(t.6))
-            .with("rs", Column::F64(t.7));
-        Ok(vec![Output::table("response", &table, None)?])
+        let per_girder = |f: &dyn Fn(&CaseResult) -> &[f64]| results.iter().flat_map(|r| f(r).iter().copied()).collect::<Vec<f64>>();
+        let table = study::columns::per_girder(&cells, &results.iter().map(|r| r.rd.len()).collect::<Vec<_>>())
+            .with("rd", Column::F64(per_girder(&|r| &r.rd)))
+            .with("rs", Column::F64(per_girder(&|r| &r.rs)));
+        Ok(vec![Output::of(RESPONSE, &table, None)?])
     }
 }
 

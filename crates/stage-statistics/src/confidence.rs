@@ -67,6 +67,7 @@ impl Stage for Confidence {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["impact", "distribution"];
     const READS: &'static [Handle] = &[IMPACT_FACTORS, GUMBEL_FITS];
+    const WRITES: &'static [Handle] = &[CONFIDENCE, EXCEEDANCE, CODES];
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let fits = ctx.read(GUMBEL_FITS)?;

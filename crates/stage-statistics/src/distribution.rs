@@ -123,6 +123,7 @@ impl Stage for Distribution {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["impact"];
     const READS: &'static [Handle] = &[IMPACT_FACTORS];
+    const WRITES: &'static [Handle] = &[CHI_SQUARE, GUMBEL_FITS];
 
     fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let st = &plan.statistics;

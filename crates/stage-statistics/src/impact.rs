@@ -25,19 +25,14 @@ pub const IM_MEANS: Handle = Handle::new(ID, "im_means");
 
 /// What impact reads: the crossings' table of the paper's response (stage `coupled`) or of
 /// another (stage `response`). Their producers are not linked (an edit of the crossings that
-/// leaves their tables alone reruns no statistics); `src/stages.rs`'s test holds them equal to
-/// the producers' own handles.
+/// leaves their tables alone reruns no statistics); the pipeline checks that each is among its
+/// producer's outputs (`Pipeline::new`).
 pub const COUPLED: Handle = Handle::new("coupled", "coupled");
 pub const RESPONSE: Handle = Handle::new("response", "response");
 
 /// The column names of impact's tables (and of the crossings' key columns it reads).
 pub mod columns {
-    pub const BRIDGE: &str = "bridge";
-    pub const LOAD_CASE: &str = "load_case";
-    pub const SPEED_KMH: &str = "speed_kmh";
-    pub const ROAD_CLASS: &str = "road_class";
-    pub const REPLICATE: &str = "replicate";
-    pub const GIRDER: &str = "girder";
+    pub use ::study::columns::{BRIDGE, GIRDER, LOAD_CASE, REPLICATE, ROAD_CLASS, SPEED_KMH};
     pub const RD_M: &str = "rd_m";
     pub const RS_M: &str = "rs_m";
     pub const IM: &str = "im";
@@ -81,6 +76,7 @@ impl Stage for Impact {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["coupled", "response"];
     const READS: &'static [Handle] = &[COUPLED, RESPONSE];
+    const WRITES: &'static [Handle] = &[STATIC, IMPACT_FACTORS, IM_MEANS];
 
     fn run(&self, p: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         // The paper's response is the coupled stage's; another comes from the response stage,

@@ -42,12 +42,6 @@ pub const RELIABILITY_INPUTS: Handle = Handle::new(ID, "reliability_inputs");
 /// The LRFR rating factors.
 pub const RATING: Handle = Handle::new(ID, "rating");
 
-/// The modes stage's per-bridge fields (`deck_b<id>`, ...; `stage-modes`, not linked: its tables,
-/// not its code, rerun this stage; `src/stages.rs`'s test holds them equal to its own).
-pub const MODES_DECK: Handle = Handle::new("modes", "deck_b");
-pub const MODES_GIRDERS: Handle = Handle::new("modes", "girders_b");
-pub const MODES_SPECTRUM: Handle = Handle::new("modes", "spectrum_b");
-
 pub struct Reliability;
 
 /// What the reliability stage reads.
@@ -144,7 +138,8 @@ impl Stage for Reliability {
     const ID: &'static str = ID;
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "distribution"];
-    const READS: &'static [Handle] = &[MODES_DECK, MODES_GIRDERS, MODES_SPECTRUM, GUMBEL_FITS];
+    const READS: &'static [Handle] = &[::study::MODES_DECK, ::study::MODES_GIRDERS, ::study::MODES_SPECTRUM, GUMBEL_FITS];
+    const WRITES: &'static [Handle] = &[RELIABILITY, RELIABILITY_INPUTS, RATING];
 
     fn run(&self, p: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let fits = ctx.read(GUMBEL_FITS)?;
@@ -161,9 +156,7 @@ impl Stage for Reliability {
         // Every row's inputs, in a fixed order.
         let mut jobs = Vec::new();
         for b in &p.bridges {
-            let t = |h: Handle| ctx.read_of(h, &b.id.to_string());
-            let data = ::study::read_bridge(&t(MODES_DECK)?, &t(MODES_GIRDERS)?, &t(MODES_SPECTRUM)?)
-                .map_err(|e| StageError::failed(format!("bridge {}: {e}", b.id)))?;
+            let data = ::study::read_bridge_of(ctx, b.id)?;
             let group = p
                 .groups
                 .iter()

@@ -13,7 +13,7 @@ use bridge::field::DeckField;
 use bridge::model::Mesh;
 use config::{CoupledPlan, RoadPlan};
 use coupled::{Crossing, CrossingResult, ModalBridge};
-use engine::Table;
+use engine::{Ctx, Handle, Table};
 use road::Profile;
 use vehicle::VehicleModel;
 
@@ -72,6 +72,19 @@ pub struct BridgeData {
     pub freq_hz: Vec<f64>,
     pub modes: Vec<DeckField>,
     pub influence: Vec<DeckField>,
+}
+
+/// The modes stage's tables of one bridge, `deck_b<id>`, `girders_b<id>` and `spectrum_b<id>`:
+/// what [`read_bridge`] reads. The modes stage is not linked here (its tables, not its code,
+/// are what a crossing needs); the pipeline checks each is among that stage's outputs.
+pub const MODES_DECK: Handle = Handle::family("modes", "deck_b");
+pub const MODES_GIRDERS: Handle = Handle::family("modes", "girders_b");
+pub const MODES_SPECTRUM: Handle = Handle::family("modes", "spectrum_b");
+
+/// Bridge `id`'s fields and spectrum from the modes stage's tables.
+pub fn read_bridge_of(ctx: &Ctx, id: u32) -> Result<BridgeData, engine::StageError> {
+    let t = |h: Handle| ctx.read_of(h, &id.to_string());
+    read_bridge(&t(MODES_DECK)?, &t(MODES_GIRDERS)?, &t(MODES_SPECTRUM)?).map_err(|e| engine::StageError::failed(format!("bridge {id}: {e}")))
 }
 
 /// Reads `deck_b<id>`, `girders_b<id>` and `spectrum_b<id>` of the modes stage.

@@ -2,11 +2,12 @@
 //! both need lives here, never copied: the design cell, a cell's road profile, and the one
 //! function that turns a cell into a ready crossing.
 
+pub mod columns;
 pub mod crossing;
 pub mod profile;
 
 pub use config::Cell;
-pub use crossing::{modal_bridge, read_bridge, BridgeData, CrossingError, Settings};
+pub use crossing::{modal_bridge, read_bridge, read_bridge_of, BridgeData, CrossingError, Settings, MODES_DECK, MODES_GIRDERS, MODES_SPECTRUM};
 pub use profile::{class_spec, profile_of, spec_of, RoadSpec, WindowSpec};
 
 use config::{Bridge, Design};

@@ -8,7 +8,7 @@ use crate::impact::{IMPACT_FACTORS, STATIC};
 use crate::reliability::{RATING, RELIABILITY};
 
 /// The modes stage's fundamental frequencies (`stage-modes`, not linked: the statistics rerun on
-/// its table, not on its code; `src/stages.rs`'s test holds this equal to its own handle).
+/// its table, not on its code; the pipeline checks it is among that stage's outputs).
 pub const MODES_F1: Handle = Handle::new("modes", "f1");
 
 /// What the report reads, in the order of its `READS`.

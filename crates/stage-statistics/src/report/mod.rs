@@ -85,6 +85,7 @@ impl Stage for Report {
     const PACKAGE: &'static str = env!("CARGO_PKG_NAME");
     const DEPS: &'static [&'static str] = &["modes", "impact", "distribution", "confidence", "reliability"];
     const READS: &'static [Handle] = &inputs::READS;
+    const WRITES: &'static [Handle] = &[VERIFICATION, BOOTSTRAP, REPORT];
 
     fn run(&self, plan: &Plan, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let t = inputs::Inputs::read(ctx)?;
