@@ -8,6 +8,31 @@ use crate::stages::{modes_params, profiles_params};
 use crate::study;
 use crate::{stage_coupled as coupled, stage_modes as modes};
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// What to time.
+    #[arg(value_parser = ["modes", "coupled"])]
+    what: String,
+    /// Repeats per measurement (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    repeat: usize,
+    /// `coupled`: crossings integrated together, at most (the coupled stage's batch is the
+    /// default; 1 times them one by one). The sample is the same whatever the value.
+    #[arg(long, default_value_t = crate::stage_coupled::LANES as u64, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    lanes: u64,
+}
+
+/// `repro bench modes|coupled`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    let plan = env.plan()?;
+    match a.what.as_str() {
+        "modes" => modes_bench(&plan, a.repeat.max(1))?,
+        "coupled" => coupled_bench(&plan, a.repeat.max(1), a.lanes as usize)?,
+        other => unreachable!("clap admits only the listed benches, not {other}"),
+    }
+    Ok(0)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();

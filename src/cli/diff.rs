@@ -10,6 +10,23 @@ use crate::engine::Artifact;
 use crate::engine::{Column, Mode, Pipeline, Publish, Report, Store, Table, Walk};
 use crate::plan::Plan;
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    a: std::path::PathBuf,
+    b: std::path::PathBuf,
+    /// Differing rows printed per table at most.
+    #[arg(long, default_value_t = 20)]
+    max_rows: usize,
+}
+
+/// `repro diff A B`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    // diff compares runs through the cache; a torn results directory is only reported.
+    env.mixed();
+    env.sweep_temps();
+    diff(&env.pipeline, &env.store, &a.a, &a.b, a.max_rows, env.progress)
+}
+
 pub fn diff(pipeline: &Pipeline<Plan>, store: &Store, a: &Path, b: &Path, max_rows: usize, progress: bool) -> anyhow::Result<i32> {
     let (pa, pb) = (super::exit::load_plan(a)?, super::exit::load_plan(b)?);
     println!("parameters that differ ({} -> {}):", a.display(), b.display());

@@ -12,6 +12,19 @@ use crate::engine::store::Live;
 use crate::engine::{Mode, Pipeline, State, Store, Walk};
 use crate::plan::Plan;
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    configs: Vec<PathBuf>,
+    #[arg(long)]
+    dry_run: bool,
+}
+
+/// `repro gc [CONFIGS]`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    let configs = if a.configs.is_empty() { vec![env.cli.config.clone()] } else { a.configs.clone() };
+    gc(&env.pipeline, &env.store, &configs, a.dry_run)
+}
+
 pub fn gc(pipeline: &Pipeline<Plan>, store: &Store, configs: &[PathBuf], dry_run: bool) -> anyhow::Result<i32> {
     let mut live = Live::default();
     for path in configs {

@@ -21,8 +21,8 @@ use crate::rating::lrfr::{designed_resistance, rate};
 use crate::road::RoadClass;
 use crate::stage_statistics::reliability::design_im;
 
-/// What `repro rate` is asked.
-pub struct Args<'a> {
+/// What `repro rate` is asked, resolved.
+pub struct Request<'a> {
     pub bridge: u32,
     pub class: Option<&'a str>,
     pub profile: Option<&'a Path>,
@@ -30,8 +30,34 @@ pub struct Args<'a> {
     pub share: Share,
 }
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[arg(long)]
+    bridge: u32,
+    /// The road's class (a class of confidence.rsi).
+    #[arg(long, conflicts_with = "profile", required_unless_present = "profile")]
+    class: Option<String>,
+    /// A measured profile (CSV or ERD), classed as `repro road` classes it.
+    #[arg(long)]
+    profile: Option<std::path::PathBuf>,
+    /// One load case [default: every load case of the design].
+    #[arg(long)]
+    load_case: Option<u8>,
+    /// How the live load is shared out to the girders.
+    #[arg(long, value_parser = ["finite-element", "aashto"], default_value = "finite-element")]
+    share: String,
+}
+
+/// `repro rate --bridge N`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    let plan = env.plan()?;
+    let share = if a.share == "aashto" { Share::Aashto } else { Share::FiniteElement };
+    let request = Request { bridge: a.bridge, class: a.class.as_deref(), profile: a.profile.as_deref(), load_case: a.load_case, share };
+    rate_cmd(&plan, &env.cli.config, &env.store, &request)
+}
+
 /// The road's class: given, or estimated from a profile (with what the estimate says).
-fn road_class(plan: &Plan, a: &Args) -> anyhow::Result<(RoadClass, serde_json::Value)> {
+fn road_class(plan: &Plan, a: &Request) -> anyhow::Result<(RoadClass, serde_json::Value)> {
     let rated: Vec<&str> = plan.confidence.rsi.keys().map(|c| c.name()).collect();
     match (a.class, a.profile) {
         (Some(name), None) => {
@@ -65,7 +91,7 @@ fn road_class(plan: &Plan, a: &Args) -> anyhow::Result<(RoadClass, serde_json::V
     }
 }
 
-pub fn rate_cmd(plan: &Plan, cfg: &Path, store: &Store, a: &Args) -> anyhow::Result<i32> {
+pub fn rate_cmd(plan: &Plan, cfg: &Path, store: &Store, a: &Request) -> anyhow::Result<i32> {
     let b = plan.bridge(a.bridge).ok_or_else(|| {
         let ids: Vec<String> = plan.bridges.iter().map(|b| b.id.to_string()).collect();
         usage(format!("--bridge {}: no such bridge in {}; ids are {}", a.bridge, cfg.display(), ids.join(", ")))

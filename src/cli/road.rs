@@ -30,8 +30,8 @@ pub fn read_profile(path: &Path, format: Option<Format>) -> anyhow::Result<(Meas
     Ok((m, format))
 }
 
-/// What `repro road` is asked.
-pub struct Args<'a> {
+/// What `repro road` is asked, resolved.
+pub struct Request<'a> {
     pub profile: &'a Path,
     pub format: Option<Format>,
     pub span_m: Option<f64>,
@@ -42,6 +42,59 @@ pub struct Args<'a> {
     pub out: &'a Path,
     /// Which configuration the conventions come from: its path, or "built-in defaults".
     pub config: String,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    profile: std::path::PathBuf,
+    /// Span of the bridge for the proposed IM of Eq. (11), m.
+    #[arg(long)]
+    span_m: Option<f64>,
+    /// File format [default: erd for a .erd name, csv otherwise].
+    #[arg(long, value_parser = ["csv", "erd"])]
+    format: Option<String>,
+    /// Which wheel track (column) to analyse, from 1.
+    #[arg(long, default_value_t = 1)]
+    track: usize,
+    /// IRI segment length, m.
+    #[arg(long, default_value_t = 100.0)]
+    segment_m: f64,
+    /// Welch segment length, m.
+    #[arg(long, default_value_t = 100.0)]
+    welch_m: f64,
+    /// Lower end of the PSD fit band, cycle/m.
+    #[arg(long, default_value_t = 0.05)]
+    band_lo: f64,
+    /// Upper end of the PSD fit band, cycle/m.
+    #[arg(long, default_value_t = 2.0)]
+    band_hi: f64,
+    /// Where road.png goes.
+    #[arg(long, default_value = ".")]
+    out: std::path::PathBuf,
+}
+
+/// `repro road PROFILE`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    let cli = env.cli;
+    // An engineer with one measured profile has no configuration: the paper's serves.
+    let (plan, config) = if !cli.config_given && !cli.config.exists() {
+        (built_in()?, "built-in defaults".to_string())
+    } else {
+        (env.plan()?, cli.config.display().to_string())
+    };
+    let format = a.format.as_deref().map(|f| if f == "erd" { Format::Erd } else { Format::Csv });
+    let request = Request {
+        profile: &a.profile,
+        format,
+        span_m: a.span_m,
+        track: a.track,
+        segment_m: a.segment_m,
+        welch_m: a.welch_m,
+        band: (a.band_lo, a.band_hi),
+        out: &a.out,
+        config,
+    };
+    road(&plan, &request)
 }
 
 /// The paper's configuration, built into the binary (`repro road` without one).
@@ -76,7 +129,7 @@ pub const DEFAULT_METHOD: Method = Method { segment_m: 100.0, n_lo_cycle_per_m: 
 const IRI_REFUSED_M_PER_KM: f64 = 1000.0;
 const IRI_WARNED_M_PER_KM: f64 = 30.0;
 
-pub fn road(plan: &Plan, a: &Args) -> anyhow::Result<i32> {
+pub fn road(plan: &Plan, a: &Request) -> anyhow::Result<i32> {
     if let Some(l) = a.span_m {
         if !(l.is_finite() && l > 0.0) {
             return Err(bad(format!("--span-m {l}: must be a positive finite number of metres")));

@@ -27,6 +27,19 @@ use crate::road::{Profile, ProfileSpec, Psd, RoadClass};
 use crate::study::{self, Cell, RoadSpec, Settings, WindowSpec};
 use crate::vehicle::{moving_forces, sprung_mass, VehicleModel};
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    case: std::path::PathBuf,
+    /// Where history.parquet and deflection.png go.
+    #[arg(long, default_value = "simulate")]
+    out: std::path::PathBuf,
+}
+
+/// `repro simulate CASE.toml`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    simulate(&env.cli.config, &env.store, &a.case, &a.out)
+}
+
 fn bad(msg: String) -> anyhow::Error {
     anyhow::Error::new(super::exit::Exit(2)).context(msg)
 }

@@ -23,6 +23,13 @@ use clap::Args;
 
 use super::exit::{load_plan, usage};
 
+/// `repro slurm`.
+pub fn run(env: &super::env::Env, a: &SlurmArgs) -> anyhow::Result<i32> {
+    let d = env.destinations();
+    let cli = env.cli;
+    slurm(&Paths { config: &cli.config, cache_dir: &cli.cache_dir, results_dir: &d.results, figures_dir: &d.figures }, a)
+}
+
 /// Where the study lives: the paths a job script names (made absolute).
 pub struct Paths<'a> {
     pub config: &'a Path,

@@ -35,6 +35,19 @@ use crate::stage_statistics::paper::CLASS_COLUMNS;
 use crate::stage_statistics::sample::{Data, Statistic};
 use crate::stage_statistics::trends::{CLEAR, TEST_LEVEL};
 
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    sweep: PathBuf,
+    /// Only check that every variant's configuration is valid (runs nothing).
+    #[arg(long)]
+    check: bool,
+}
+
+/// `repro sweep SWEEP.toml`.
+pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
+    sweep(&env.pipeline, &env.store, &a.sweep, &env.cli.results_dir, &env.destinations().figures, env.progress, a.check)
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SweepFile {
@@ -213,7 +226,7 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
         format!("governing girders as the paper (of {named})"),
         (0..st.height()).filter(|&i| gov[i] && pg[i] > 0 && g[i] == pg[i]).count() as f64,
     ));
-    // The trends, as the report computes them (`stages::trends`), without the bootstrap.
+    // The trends, as the report computes them (`stage_statistics::trends`), without the bootstrap.
     let data = Data::new(ims)?;
     let cases = data.observed();
     let main = crate::stage_statistics::distribution::label(&plan.design.main_bridges);
@@ -250,7 +263,7 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
 }
 
 /// The paper's conclusions, each as a test on a run's metrics (the trends with the report's
-/// thresholds, `stages::trends`, on the point estimates).
+/// thresholds, `stage_statistics::trends`, on the point estimates).
 pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
     let v = |prefix: &str| m.iter().find(|(k, _)| k.starts_with(prefix)).map_or(f64::NAN, |x| x.1);
     let classes: Vec<f64> = class_names().iter().rev().map(|c| v(&format!("mean IM, {c}"))).collect();

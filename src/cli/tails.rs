@@ -34,6 +34,12 @@ use crate::road::RoadClass;
 use crate::study::{self, Cell};
 use crate::vehicle::VehicleModel;
 
+/// `repro tails`.
+pub fn run(env: &super::env::Env) -> anyhow::Result<i32> {
+    let plan = env.plan()?;
+    tails(&env.pipeline, &env.store, &plan, &env.cli.results_dir, &env.destinations().figures, env.progress)
+}
+
 /// A crossing "far above its case": this many times its case's mean IM (the 3-4x).
 pub const FAR_ABOVE: f64 = 3.0;
 

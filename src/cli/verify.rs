@@ -7,6 +7,24 @@
 use crate::engine::Table;
 use crate::stage_statistics::check::{Kind, Verdict};
 
+/// `repro verify`: runs what the report needs, publishes, and prints every check.
+pub fn run(env: &super::env::Env) -> anyhow::Result<i32> {
+    let plan = env.plan()?;
+    env.sweep_temps();
+    let reports = env.walk(&plan).walk(&["report".into()], crate::engine::Mode::Execute).map_err(super::usage)?;
+    if let Some(bad) = reports.iter().find(|r| r.state.is_error() || matches!(r.state, crate::engine::State::Waiting { .. })) {
+        super::show::run(&reports);
+        anyhow::bail!("stage {} did not complete; nothing to verify (and nothing published)", bad.stage);
+    }
+    env.publish(&reports)?;
+    if env.mixed() {
+        anyhow::bail!("the published files are not the set manifest.json records");
+    }
+    let name = crate::stage_statistics::report::VERIFICATION.name;
+    let art = reports.iter().flat_map(|r| r.outputs.iter()).find(|a| a.record.name == name).expect("the report stage writes it");
+    print(&Table::from_parquet(&art.bytes)?)
+}
+
 /// Prints the checks; returns the exit code.
 pub fn print(t: &Table) -> anyhow::Result<i32> {
     let (name, src, kind, paper, ours) = (t.strs("check")?, t.strs("source")?, t.strs("kind")?, t.f64s("paper")?, t.f64s("ours")?);
