@@ -40,8 +40,17 @@ fn stale(a: &Table, b: &Table) -> BTreeSet<&'static str> {
         .collect()
 }
 
-const ALL: [&str; 10] = ["modes", "profiles", "coupled", "response", "impact", "distribution", "confidence", "reliability", "figures", "report"];
-const STATISTICS: [&str; 6] = ["impact", "distribution", "confidence", "reliability", "figures", "report"];
+/// Every stage of the pipeline.
+fn all() -> BTreeSet<&'static str> {
+    repro::stages::pipeline().ids().into_iter().collect()
+}
+
+/// The stages downstream of the crossings: the statistics and the figures (their packages'
+/// closures hold the statistics crate).
+fn statistics() -> BTreeSet<&'static str> {
+    let p = repro::stages::pipeline();
+    p.ids().into_iter().filter(|id| ["repro-stage-statistics", "repro-stage-figures"].contains(&p.stage(id).unwrap().package())).collect()
+}
 
 /// Each stage names the package its type is in: its fingerprint is the code it runs.
 #[test]
@@ -109,7 +118,7 @@ fn an_edit_reruns_exactly_the_stages_that_link_the_crate() {
     // The command line, the page and the plotting rerun no statistics stage.
     for file in ["src/cli/show.rs", "src/site/mod.rs", "crates/plot/src/lib.rs"] {
         let stale = stale(&base, &edited(file));
-        assert!(STATISTICS.iter().all(|s| *s == "figures" || !stale.contains(s)), "{file}: {stale:?}");
+        assert!(statistics().iter().all(|s| *s == "figures" || !stale.contains(s)), "{file}: {stale:?}");
     }
     // The entry names the file.
     assert!(edited("crates/road/src/psd.rs")["repro-stage-coupled"].contains_key("file crates/road/src/psd.rs"));
@@ -140,7 +149,8 @@ fn a_locked_version_of_statrs_reruns_only_the_statistics() {
         .join("\n");
     f.lock = f.lock.replacen(&entry, &other, 1);
     let changed = derive(&f, &disk).unwrap();
-    assert_eq!(stale(&base, &changed), STATISTICS.iter().copied().collect());
+    assert_eq!(stale(&base, &changed), statistics());
+    assert_eq!(statistics().len(), 6);
     let stats = &changed["repro-stage-statistics"];
     assert!(stats.contains_key("crate statrs 0.19.0") && !stats.contains_key(&format!("crate statrs {version}")));
     for pkg in ["repro-stage-modes", "repro-stage-profiles", "repro-stage-coupled"] {
@@ -154,14 +164,14 @@ fn the_compiler_and_the_build_settings_rerun_every_stage() {
     let mut f = facts();
     let base = derive(&f, &disk).unwrap();
     f.compiler = "rustc 1.96.0 (0000000 2026-06-01)\nhost: x86_64-unknown-linux-gnu".into();
-    assert_eq!(stale(&base, &derive(&f, &disk).unwrap()), ALL.iter().copied().collect());
+    assert_eq!(stale(&base, &derive(&f, &disk).unwrap()), all());
     let mut g = facts();
     g.build = "PROFILE=debug".into();
-    assert_eq!(stale(&base, &derive(&g, &disk).unwrap()), ALL.iter().copied().collect());
+    assert_eq!(stale(&base, &derive(&g, &disk).unwrap()), all());
 }
 
 /// A path of a dep-info file, relative to the workspace root (cargo gives rustc workspace
-/// paths relative to it), with `..` resolved: `src/stages/../../data/paper.toml` is
+/// paths relative to it), with `..` resolved: `crates/stage-statistics/../../data/paper.toml` is
 /// `data/paper.toml`.
 fn normal(ws: &Path, f: &str) -> Option<String> {
     let p = Path::new(f);

@@ -13,6 +13,7 @@ mod faults;
 mod fingerprint;
 mod layers;
 mod magnitudes;
+mod outputs;
 mod road_source;
 mod shard;
 mod studies;

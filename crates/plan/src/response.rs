@@ -1,6 +1,6 @@
 //! `[response]`: the response the impact factor is taken from (issue 21's cause study). The
 //! paper's, and the default, is the governing girder's mid-span deflection (§5); the table may
-//! be left out. `stage_response::Kind` is the stage's copy, mapped in `src/stages/mod.rs` by an
+//! be left out. `stage_response::Kind` is the stage's copy, mapped in `src/stages.rs` by an
 //! exhaustive match.
 
 use serde::{Deserialize, Deserializer, Serialize};

@@ -214,7 +214,7 @@ fn chi_square_method(st: &StatisticsPlan) -> String {
     format!("\u{3c7}\u{b2}: {} {scheme} intervals{merged}, {:.0} % threshold", st.intervals, st.level * 100.0)
 }
 
-/// A mean IM of Fig. 12 with its bootstrap interval (`stages::bootstrap`, statistic `mean_im`):
+/// A mean IM of Fig. 12 with its bootstrap interval (`stage_statistics::bootstrap`, statistic `mean_im`):
 /// of `bridges` (one bridge, or the main group's label), load case `lc` (0: both), at `speed`
 /// (None: every speed), class `class` ("": every class).
 fn mean_im(boot: &Table, bridges: &str, lc: u8, speed: Option<f64>, class: &str) -> Result<(f64, f64, f64), StageError> {

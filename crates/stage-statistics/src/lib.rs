@@ -19,6 +19,11 @@
 //! no stage; the statistics import the models; `bootstrap` imports the statistics; the report
 //! imports them all (`tests/layers.rs` fails on a module cycle).
 //!
+//! What other crates may name is the stages, the models, the handles and columns of the tables,
+//! and the few functions the commands share (`trends::statistics` for a sweep's metrics,
+//! `reliability::design_im` for `repro rate`); the statistics' internals (`tables`, `means`,
+//! `refit`, the report's sections) are private, so the compiler holds that boundary.
+//!
 //! This crate links no plotting, page or command-line code: an edit of those reruns none of
 //! these stages (its code fingerprint is this package's closure).
 
@@ -28,12 +33,12 @@ pub mod check;
 pub mod confidence;
 pub mod distribution;
 pub mod impact;
-pub mod means;
+mod means;
 pub mod paper;
-pub mod refit;
+mod refit;
 pub mod reliability;
-pub mod reliability_report;
+mod reliability_report;
 pub mod report;
 pub mod sample;
-pub mod tables;
+mod tables;
 pub mod trends;

@@ -181,9 +181,27 @@ The departures this run measures, each with its check below. Their causes are lo
 
 /// REPORT.md, less its reliability section (`reliability_report`).
 pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code: &Provenance) -> String {
-    let (f1, conf, chi) = (&t.f1, &t.conf, &t.chi);
     let mut s = String::new();
     let w = &mut s;
+    summary(w, plan, cs, boot);
+    provenance(w, plan, code);
+    departures(w, cs, &t.chi);
+    intervals(w, plan, boot);
+    table_1(w, &t.f1);
+    tables_3_4(w, plan, cs, &t.chi, boot);
+    section_6(w, plan, cs);
+    table_5(w, plan, cs, &t.conf, boot);
+    refit(w, plan, boot);
+    trends(w, plan, boot);
+    check_tables(w, cs);
+    fitted(w);
+    choices(w, plan);
+    figures(w);
+    s
+}
+
+/// The title, the tally of the checks and the biased intervals.
+fn summary(w: &mut String, plan: &Plan, cs: &[Check], boot: &Bootstrapped) {
     let f = tally(cs, Kind::Formula, &[Verdict::Pass, Verdict::Fail]);
     let cal = tally(cs, Kind::Calibration, &[Verdict::Shown]);
     let r = tally(cs, Kind::Reproduction, &Verdict::REPRODUCTION);
@@ -191,15 +209,22 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
     let level = plan.statistics.bootstrap_level * 100.0;
     let _ = writeln!(w, "# Deng & Cai (2010), regenerated\n\nWritten by `repro run all` (stage `report`) from this run's results; every number of the paper that is compared here is in `data/paper.toml`, with its table and page.\n");
     let _ = writeln!(w, "**Reproduction checks (numbers that come out of the simulation): {} of {} agree**, {} are consistent in verdict only, {} are inconclusive (our {level:.0} % bootstrap interval holds both outcomes), {} differ. Formula checks (the paper's equations transcribed): {} pass, {} fail. Calibration: {} values shown, never counted as agreement.\n", r[0], r.iter().sum::<usize>(), r[1], r[2], r[3], f[0], f[1], cal[0]);
-    let _ = writeln!(w, "The {} agreements by what they rest on: {} the paper's value inside our interval (with the same pass/fail, and the interval no wider than {WIDE} times our value), {} a bound the paper states with our whole interval on its side, {} the same governing girder (static, no interval), {} a statement of the paper about a trend, read as a region of its statistic with our whole interval inside (`src/stages/trends.rs`, thresholds in docs/PARAMETERS.md).\n", r[0], by(Basis::Value), by(Basis::Bound), by(Basis::Girder), by(Basis::Statement));
+    let _ = writeln!(w, "The {} agreements by what they rest on: {} the paper's value inside our interval (with the same pass/fail, and the interval no wider than {WIDE} times our value), {} a bound the paper states with our whole interval on its side, {} the same governing girder (static, no interval), {} a statement of the paper about a trend, read as a region of its statistic with our whole interval inside (`crates/stage-statistics/src/trends.rs`, thresholds in docs/PARAMETERS.md).\n", r[0], by(Basis::Value), by(Basis::Bound), by(Basis::Girder), by(Basis::Statement));
     let biased: Vec<(&Check, Bias)> = cs.iter().filter_map(|c| c.biased.map(|b| (c, b))).collect();
     let _ = writeln!(w, "**Biased bootstrap intervals: {} of the reproduction checks' intervals** come from a bootstrap whose resamples lie (nearly) all on one side of the estimate: the estimate is outside the central {level:.0} % of its own resamples, so the bias-corrected interval would end at the estimate, and the plain percentile interval does not hold it. Such an interval is the hull of the two, so that a verdict on it holds under both readings (column `interval_biased` of `verification.parquet`; `share_below`, `lo_percentile`, `hi_percentile` and `biased` of `bootstrap.parquet`).{}\n", biased.len(), if biased.is_empty() { String::new() } else { format!(" They are: {}.", biased.iter().map(|(c, b)| format!("{}: {}, {:.1} % of the resamples below it, plain percentile interval [{}, {}]", c.name, with_interval(c.ours, c.lo, c.hi), b.share_below * 100.0, readable(b.percentile.0), readable(b.percentile.1))).collect::<Vec<_>>().join("; ")) });
     let (chi_share, chi_n) = boot.median_share_below(&[Statistic::Chi2, Statistic::Chi2Group], None);
     let (ext_share, _) = boot.median_share_below(&[Statistic::Chi2, Statistic::Chi2Group], Some(Family::ExtremeI));
     let _ = writeln!(w, "Why: a resample draws each case's replicates with replacement, so it has ties, and ties pile values into the same histogram intervals: a goodness-of-fit statistic grows with them. Over the {chi_n} chi-square statistics the median share of resamples below the estimate is {chi_share:.2} ({ext_share:.2} for Extreme-I), where an unbiased bootstrap gives 0.5; the bias correction moves each chi-square interval down accordingly, and where fewer than {:.0} % of the resamples are below the estimate it would end the interval there. A share of resampled cases whose mean has a COV below 10 % is biased the same way (a resample's variance has expectation (n - 1)/n of the sample's, so its COVs are smaller).\n", (1.0 - plan.statistics.bootstrap_level) * 50.0);
-    provenance(w, plan, code);
-    departures(w, cs, chi);
+}
+
+/// How the intervals are made.
+fn intervals(w: &mut String, plan: &Plan, boot: &Bootstrapped) {
+    let level = plan.statistics.bootstrap_level * 100.0;
     let _ = writeln!(w, "Intervals: bootstrap over the replicates ({} resamples; within every case (bridge, load case, speed, class) its {} replicates are drawn with replacement, seeded from the master seed), central {level:.0} %: `results/bootstrap.parquet` holds every chi-square statistic, confidence level, exceedance count and case mean with its interval. No reproduction check is `required` (`repro verify` fails only on a formula check): each depends on choices the paper leaves open, the road-class reading first (see *What was fitted*).\n", boot.resamples, plan.design.replicates);
+}
+
+/// Table 1: the fundamental frequencies.
+fn table_1(w: &mut String, f1: &Table) {
     let _ = writeln!(w, "## Table 1: fundamental frequencies\n\n| bridge | paper (Hz) | model, uncalibrated (Hz) | stiffness scale | calibrated (Hz) |\n|---|---|---|---|---|");
     if let (Ok(b), Ok(m), Ok(k), Ok(c)) =
         (f1.i64s(f1_columns::BRIDGE), f1.f64s(f1_columns::F1_MODEL_HZ), f1.f64s(f1_columns::STIFFNESS_SCALE), f1.f64s(f1_columns::F1_CALIBRATED_HZ))
@@ -209,6 +234,11 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
             let _ = writeln!(w, "| {} | {paper} | {:.2} | {:.3} | {:.2} |", b[i], m[i], k[i], c[i]);
         }
     }
+}
+
+/// Tables 3 and 4: the chi-square values.
+fn tables_3_4(w: &mut String, plan: &Plan, cs: &[Check], chi: &Table, boot: &Bootstrapped) {
+    let level = plan.statistics.bootstrap_level * 100.0;
     let main = label(&plan.design.main_bridges);
     let _ = writeln!(
         w,
@@ -241,6 +271,10 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
         let _ = writeln!(w);
     }
     let _ = writeln!(w, "Large values come from single impact factors far in a fitted tail (e.g. negative IMs, where R_d < R_s, against the Extreme-I left tail): the paper's method (10 equal-width intervals, no merging of sparse ones) is followed as written.\n");
+}
+
+/// Section 6: Extreme-I for each bridge group.
+fn section_6(w: &mut String, plan: &Plan, cs: &[Check]) {
     let _ = writeln!(w, "## Section 6: Extreme-I for each bridge group (the paper: every one passes)\n\n| bridges | load case | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|---|");
     for (name, _) in groups(&plan.design, &spans(plan)) {
         for &lc in &plan.design.load_cases {
@@ -256,6 +290,11 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
             let _ = writeln!(w, "| {name} | {lc} | {} |", cells.join(" | "));
         }
     }
+}
+
+/// Table 5: the proposed IM and its confidence level.
+fn table_5(w: &mut String, plan: &Plan, cs: &[Check], conf: &Table, boot: &Bootstrapped) {
+    let level = plan.statistics.bootstrap_level * 100.0;
     let _ = writeln!(w, "\n## Table 5: proposed IM (Eq. 11) and its confidence level, paper / ours [{level:.0} % interval]\n\n| bridges | very poor | poor | average | good | very good |\n|---|---|---|---|---|---|");
     for (group, _, pk, ck) in TABLE5_GROUPS {
         let cells: Vec<String> = CLASS_COLUMNS
@@ -277,7 +316,13 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
             .collect();
         let _ = writeln!(w, "| {group} | {} |", cells.join(" | "));
     }
-    let _ = writeln!(w, "\n## Eq. (11) refitted to this model [{level:.0} % interval]\n\nEq. (11)'s form, IM = R x (0.33 + s (16.76 - L)) below 16.76 m and R x 0.33 past it, with the class terms R and the span slope s fitted (`src/stages/refit.rs`): for each bridge group and class the design value is the IM with a {:.1} % Extreme-I confidence (`confidence.refit_level`, the median of the paper's Table 5 levels; the CDF averaged over the load cases, as Table 5's), and the form is fitted to these by least squares on their logarithms.\n", plan.confidence.refit_level * 100.0);
+}
+
+/// Eq. (11) refitted to this model.
+fn refit(w: &mut String, plan: &Plan, boot: &Bootstrapped) {
+    let level = plan.statistics.bootstrap_level * 100.0;
+    let main = label(&plan.design.main_bridges);
+    let _ = writeln!(w, "\n## Eq. (11) refitted to this model [{level:.0} % interval]\n\nEq. (11)'s form, IM = R x (0.33 + s (16.76 - L)) below 16.76 m and R x 0.33 past it, with the class terms R and the span slope s fitted (`crates/stage-statistics/src/refit.rs`): for each bridge group and class the design value is the IM with a {:.1} % Extreme-I confidence (`confidence.refit_level`, the median of the paper's Table 5 levels; the CDF averaged over the load cases, as Table 5's), and the form is fitted to these by least squares on their logarithms.\n", plan.confidence.refit_level * 100.0);
     let slope = boot.get(&Key::new(Statistic::RefitSlope, &main)).map_or("-".into(), |(v, lo, hi)| with_interval(v, lo, hi));
     let _ = writeln!(w, "Span slope s: paper {} per m, refit {slope} per m.\n", ::codes::SPAN_SLOPE);
     let group_names: Vec<String> = groups(&plan.design, &spans(plan)).into_iter().map(|g| g.0).collect();
@@ -306,7 +351,13 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
         );
     }
     let _ = writeln!(w, "\nThe paper's Eq. (11) against the refit: where the refit's R is below the paper's RSI, Eq. (11) is conservative for this model (Table 5 above: its confidence levels); a refit slope whose interval excludes 0.01 says the span term does not carry over. The confidence under the refit differs from the level where one slope cannot serve every class.");
-    let _ = writeln!(w, "\n## Trends: the normalised case-mean curve against speed [{level:.0} % interval]\n\nEach case mean (20 replicates) over its (bridge, load case, class) mean over the speeds, averaged over the main bridges and load cases; 1 everywhere if speed had no effect. The paper: \"jump up and down\", no clear trend (p. 27). The trend checks below read each statement of the paper as a region of its statistic (`src/stages/trends.rs`).\n");
+}
+
+/// The normalised case-mean curve against speed.
+fn trends(w: &mut String, plan: &Plan, boot: &Bootstrapped) {
+    let level = plan.statistics.bootstrap_level * 100.0;
+    let main = label(&plan.design.main_bridges);
+    let _ = writeln!(w, "\n## Trends: the normalised case-mean curve against speed [{level:.0} % interval]\n\nEach case mean (20 replicates) over its (bridge, load case, class) mean over the speeds, averaged over the main bridges and load cases; 1 everywhere if speed had no effect. The paper: \"jump up and down\", no clear trend (p. 27). The trend checks below read each statement of the paper as a region of its statistic (`crates/stage-statistics/src/trends.rs`).\n");
     let mut speeds = plan.design.speeds_kmh.clone();
     speeds.sort_by(f64::total_cmp);
     let trend_classes: Vec<Option<RoadClass>> = std::iter::once(None).chain(CLASS_COLUMNS.iter().rev().map(|c| Some(*c))).collect();
@@ -325,6 +376,10 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
             .collect();
         let _ = writeln!(w, "| {sp} | {} |", cells.join(" | "));
     }
+}
+
+/// Every check, by kind.
+fn check_tables(w: &mut String, cs: &[Check]) {
     for (kind, title, what) in [
         (
             Kind::Reproduction,
@@ -357,8 +412,16 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
             );
         }
     }
+}
+
+/// What was fitted, and the sensitivity study.
+fn fitted(w: &mut String) {
     let _ = writeln!(w, "\n## What was fitted\n\nChoices made because they reproduce the paper, not because the paper states them:\n\n- `road.convention = \"omega-table\"`: the paper's road classes are read with the PSD levels of its own table (phi(n0) 1, 4, 16, 64, 256 x 1e-6 m^3 for very good ... very poor). The other reading, ISO 8608's class midpoints (`configs/iso8608.toml`, PSD about 6.3 x larger), gives impact factors about 2.5 x larger and does not reproduce Tables 5 and 6 (`repro diff pipeline.toml configs/iso8608.toml`; README). This choice was kept *because* it matches Tables 5 and 6, so their agreement is partly fitted.\n- `calibrate_f1_hz`: the girder stiffness of bridges 1-5 is scaled so f1 equals Table 1 (the calibration checks above); bridges 6 and 7 take bridge 2's scale.\n- `statistics.min_expected = 0` and `interval_scheme = \"equal-width\"`: the paper's method as written; merging sparse intervals (`configs/merged-intervals.toml`) raises the Extreme-I passes.\n\nHow much every such choice moves the paper's conclusions: `repro sweep configs/sensitivity.toml` (below).\n");
     let _ = writeln!(w, "## Sensitivity\n\nWhich of the paper's conclusions survive every variant of the values it leaves out, and which depend on a choice: [`SENSITIVITY.md`](SENSITIVITY.md), with `results/sensitivity.parquet` and [`figures/sensitivity.png`](../figures/sensitivity.png). They are written by `repro sweep configs/sensitivity.toml` (one-at-a-time variants on one cache), not by this stage: this report holds only what `repro run all` computes, so a rerun never changes it.\n");
+}
+
+/// The choices this run used.
+fn choices(w: &mut String, plan: &Plan) {
     let _ = writeln!(w, "\n## Choices this run used (docs/PARAMETERS.md: [choice] and [inferred])\n\n| key | value |\n|---|---|");
     let r = &plan.road;
     let rows: Vec<(String, String)> = vec![
@@ -381,9 +444,12 @@ pub fn markdown(plan: &Plan, cs: &[Check], t: &Inputs, boot: &Bootstrapped, code
     for b in &plan.bridges {
         let _ = writeln!(w, "| bridge {} | girder E {:.0} GPa, deck E {:.0} GPa, density {}, deck width {} m, barriers {} kg/m, girder depth {:.3} m, yb {:.3} m, calibrate {:?} / like {:?} |", b.id, b.girder_e_pa / 1e9, b.deck_e_pa / 1e9, b.density_kg_m3, b.deck_width_m, b.barrier_mass_kg_per_m, b.girder_depth_m, b.girder_yb_m, b.calibrate_f1_hz, b.calibrate_like);
     }
+}
+
+/// The figures of the run.
+fn figures(w: &mut String) {
     let _ = writeln!(w, "\n## Figures\n");
     for (f, what) in FIGURES {
         let _ = writeln!(w, "- [{f}](../figures/{f}): {what}");
     }
-    s
 }

@@ -6,9 +6,9 @@
 //! one depends on choices the paper leaves open (the road-class reading above all,
 //! docs/PARAMETERS.md), so a difference is a finding, not a bug.
 
-pub mod checks;
-pub mod inputs;
-pub mod markdown;
+mod checks;
+mod inputs;
+mod markdown;
 
 use ::engine::{Column, Ctx, Handle, Output, Publish, Stage, StageError, Table};
 use ::plan::Plan;
