@@ -45,11 +45,11 @@ fn all() -> BTreeSet<&'static str> {
     repro::stages::pipeline().ids().into_iter().collect()
 }
 
-/// The stages downstream of the crossings: the statistics and the figures (their packages'
-/// closures hold the statistics crate).
+/// The stages that link the statistics (statrs): those a locked version of it reruns.
 fn statistics() -> BTreeSet<&'static str> {
     let p = repro::stages::pipeline();
-    p.ids().into_iter().filter(|id| ["repro-stage-statistics", "repro-stage-figures"].contains(&p.stage(id).unwrap().package())).collect()
+    let table = derive(&facts(), &disk).unwrap();
+    p.ids().into_iter().filter(|id| table[p.stage(id).unwrap().package()].keys().any(|k| k.starts_with("crate statrs "))).collect()
 }
 
 /// Each stage names the package its type is in: its fingerprint is the code it runs.

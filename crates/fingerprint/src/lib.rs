@@ -4,22 +4,8 @@
 //!
 //! A package's closure is the package and every workspace package it depends on (normal and
 //! build dependencies, from `cargo metadata --no-deps`), then every external crate those reach
-//! through `Cargo.lock`. Its entries, each a name and a value:
-//!
-//! | entry                     | value                                    | covers                        |
-//! |---------------------------|------------------------------------------|-------------------------------|
-//! | `file <path>`             | blake3 of the file                       | every file under `src/` of a  |
-//! |                           |                                          | workspace package in the      |
-//! |                           |                                          | closure, its `build.rs`, and  |
-//! |                           |                                          | the files its manifest names  |
-//! |                           |                                          | in `[package.metadata.        |
-//! |                           |                                          | fingerprint] include`         |
-//! | `manifest <path>`         | blake3 of the file                       | every workspace `Cargo.toml`  |
-//! |                           |                                          | (features unify across them)  |
-//! | `crate <name> <version>`  | the lock's checksum (or its source)      | every external crate reached  |
-//! | `compiler`                | `rustc -vV`                              | the compiler                  |
-//! | `build`                   | profile, opt-level, target, target       | the build's settings          |
-//! |                           | features, RUSTFLAGS                      |                               |
+//! through `Cargo.lock`. Its entries (`file`, `manifest`, `crate`, `compiler`, `build`) are
+//! tabled once, with what each covers, in ARCHITECTURE.md ("Code fingerprints").
 //!
 //! Sound first, precise second: every file under `src/` counts, whether or not the module tree
 //! reaches it, and an external crate counts with all the dependencies its lock entry lists
