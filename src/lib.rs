@@ -29,6 +29,7 @@ pub use ::stage_modes;
 pub use ::stage_profiles;
 pub use ::stage_response;
 pub use ::stage_statistics;
+pub use ::stage_tails;
 pub use ::stats;
 pub use ::study;
 pub use ::vehicle;

@@ -26,6 +26,7 @@ pub fn pipeline() -> Pipeline<Plan> {
         wire(reliability::Reliability, reliability::params, &prints),
         wire(report::Report, report::params, &prints),
         wire(figures::Figures, figures::params, &prints),
+        wire(stage_tails::Tails, tails_params, &prints),
     ])
     .expect("the study's DAG is well formed")
 }
@@ -77,6 +78,18 @@ pub fn response_params(plan: &Plan) -> stage_response::Params {
         seed: plan.seed,
         truck: plan.vehicle.truck.clone(),
         settings: settings(plan),
+    }
+}
+
+/// What `tails` reads: what the crossings read, and the main bridges.
+pub fn tails_params(plan: &Plan) -> stage_tails::Params {
+    stage_tails::Params {
+        settings: settings(plan),
+        truck: plan.vehicle.truck.clone(),
+        road: plan.road.clone(),
+        seed: plan.seed,
+        main_bridges: plan.design.main_bridges.clone(),
+        load_cases: plan.design.load_cases.clone(),
     }
 }
 

@@ -364,6 +364,32 @@ fn a_bad_dag_is_refused() {
     assert_eq!(pipeline().closure(&["b".into()]).unwrap(), [0, 1]);
 }
 
+/// An on-demand stage is left out of `all` and run when named, with what it needs.
+#[test]
+fn an_on_demand_stage_runs_only_when_named() {
+    struct Late;
+    impl Stage for Late {
+        type Params = ();
+        const ID: &'static str = "late";
+        const PACKAGE: &'static str = "pkg-a";
+        const DEPS: &'static [&'static str] = &["b"];
+        const ON_DEMAND: bool = true;
+        fn run(&self, _: &(), ctx: &Ctx) -> Result<Vec<Output>, StageError> {
+            Ok(vec![Output::table("out", &one(read(ctx, "b")?), None)?])
+        }
+    }
+    let pr = prints();
+    let p = Pipeline::new(vec![
+        wire(A, |p: &P| Px { x: p.x, calls: p.calls.clone() }, &pr),
+        wire(B, |p: &P| Py { y: p.y, calls: p.calls.clone() }, &pr),
+        wire(Late, |_: &P| (), &pr),
+    ])
+    .unwrap();
+    assert_eq!(p.closure(&["all".into()]).unwrap(), [0, 1]);
+    assert_eq!(p.closure(&["late".into()]).unwrap(), [0, 1, 2]);
+    assert_eq!(p.closure(&["all".into(), "late".into()]).unwrap(), [0, 1, 2]);
+}
+
 /// Handles: a stage that reads an output its producer does not declare, or whose reads are not
 /// its dependencies, is refused when the pipeline is built; a stage that writes an output it
 /// does not declare fails its run, and nothing of it is cached.

@@ -84,7 +84,7 @@ fn each_layer_depends_only_on_the_layers_below() {
                 ]
             }
             "repro-stage-modes" => vec!["repro-bridge", "repro-rng", "repro-engine"],
-            "repro-stage-profiles" | "repro-stage-coupled" => crossings.clone(),
+            "repro-stage-profiles" | "repro-stage-coupled" | "repro-stage-tails" => crossings.clone(),
             // The response stage solves the bridges again (the modes stage's `compute`) and runs
             // the crossings as `coupled` does.
             "repro-stage-response" => [crossings.as_slice(), &["repro-stage-modes"]].concat(),
@@ -143,7 +143,7 @@ fn each_layer_depends_only_on_the_layers_below() {
         }
         seen
     };
-    for stage in ["repro-stage-modes", "repro-stage-profiles", "repro-stage-coupled", "repro-stage-response"] {
+    for stage in ["repro-stage-modes", "repro-stage-profiles", "repro-stage-coupled", "repro-stage-response", "repro-stage-tails"] {
         assert!(!closure(stage).contains("repro-stats"), "{stage} links the statistics");
     }
     // No stage links the application, and the statistics link no plotting: an edit of the
@@ -273,6 +273,7 @@ fn each_stage_key_holds_these_fields() {
         fields("reliability"),
         ["bridges", "classes", "groups", "lane_centres_m", "load_cases", "rating", "reliability", "rsi", "seed", "truck"]
     );
+    assert_eq!(fields("tails"), ["load_cases", "main_bridges", "road", "seed", "settings", "truck"]);
     // Display names are in no physics key.
     let coupled = pipeline.stage("coupled").unwrap().params_value(&plan).unwrap().to_string();
     assert!(!coupled.contains("HS20-44") && !coupled.contains("tractor"), "{coupled}");

@@ -30,10 +30,17 @@ pub fn gc(pipeline: &Pipeline<Plan>, store: &Store, configs: &[PathBuf], dry_run
     for path in configs {
         let plan = super::exit::load_plan(path)?;
         let walk = Walk { pipeline, plan: &plan, store, progress: false };
-        for r in walk.walk(&["all".into()], Mode::Inspect).map_err(anyhow::Error::msg)? {
+        // Every stage, the on-demand ones too (`repro tails`): what a configuration reaches.
+        let every: Vec<String> = pipeline.ids().into_iter().map(str::to_string).collect();
+        for r in walk.walk(&every, Mode::Inspect).map_err(anyhow::Error::msg)? {
+            let on_demand = pipeline.stage(r.stage).is_some_and(|s| s.on_demand());
             match (&r.state, &r.key) {
                 (State::Fresh, Some(key)) => {
                     live.entries.insert((r.stage.to_string(), key.clone()));
+                }
+                // An on-demand stage not run for this configuration keeps its entries quietly.
+                _ if on_demand => {
+                    live.whole_stages.insert(r.stage.to_string());
                 }
                 _ => {
                     if live.whole_stages.insert(r.stage.to_string()) {

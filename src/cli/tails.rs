@@ -1,18 +1,7 @@
 //! `repro tails`: what makes the tails of the impact factors (issue 21, item 3): the
-//! non-positive IMs and the crossings far above their case's mean.
-//!
-//! Every crossing of the main bridges is run again with its whole history, exactly as the
-//! coupled stage ran it (the same modes from the cache, the same profile stream; its IM must
-//! equal `impact_factors.parquet`'s to 1e-9, or the command stops). Its IM is then split in two
-//! by the quasi-static response R_q(t) = sum_c P_c(t) I_g(x_c(t), y_c): the governing girder's
-//! static mid-span deflection under the truck's *dynamic* tyre forces at their positions.
-//!
-//!   IM = (max R_q / R_s - 1)            the truck part: its axle loads, applied statically
-//!      + (R_d - max R_q) / R_s          the bridge part: the bridge's own vibration
-//!
-//! (R_d, R_s of Eq. 8). The truck's state at the entry is the load ratio
-//! sum_c P_c / W - 1 when the front axle reaches the bridge, with its rate (the phase of the
-//! body bounce), and lift-off comes from the crossing's contact log.
+//! non-positive IMs and the crossings far above their case's mean. The stage `tails`
+//! (`crates/stage-tails`, on demand) reruns every main-bridge crossing and splits its IM into the
+//! truck's part and the bridge's; this command runs it and writes what it found.
 //!
 //! Writes `results/tails.parquet` (one row per crossing), `results/TAILS.md` (the findings,
 //! with the numbers) and `figures/tails.png` (the split over all crossings, and the histories of
@@ -24,112 +13,29 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context;
-use rayon::prelude::*;
 
-use crate::coupled::{History, ModalBridge};
-use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
+use crate::coupled::ModalBridge;
+use crate::engine::{Mode, Table};
 use crate::plan::Plan;
 use crate::plot::{self, Chart, Series, COLORS};
-use crate::road::RoadClass;
-use crate::study::{self, Cell};
+use crate::stage_tails::{self, contacts, static_under, Row};
+use crate::study;
 use crate::vehicle::VehicleModel;
-
-/// `repro tails`.
-pub fn run(env: &super::env::Env) -> anyhow::Result<i32> {
-    let plan = env.plan()?;
-    tails(&env.pipeline, &env.store, &plan, &env.cli.results_dir, &env.destinations().figures, env.progress)
-}
 
 /// A crossing "far above its case": this many times its case's mean IM (the issue's 3-4x).
 pub const FAR_ABOVE: f64 = 3.0;
 
-/// One crossing, split.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Split {
-    pub im: f64,
-    pub truck_part: f64,
-    pub bridge_part: f64,
-    /// sum P / W - 1 when the front axle reaches the bridge, and its rate (1/s).
-    pub entry_load: f64,
-    pub entry_rate_per_s: f64,
-    /// Front-axle position of the dynamic maximum, m from the entry support.
-    pub x_peak_m: f64,
-    /// sum P / W - 1 at the dynamic maximum.
-    pub load_at_peak: f64,
+/// `repro tails`.
+pub fn run(env: &super::env::Env) -> anyhow::Result<i32> {
+    let plan = env.plan()?;
+    tails(env, &plan, &env.cli.results_dir, &env.destinations().figures)
 }
 
-/// The contacts of the vehicles of a crossing: (position behind the front contact, line,
-/// static force), in the order of the history's tyre forces (vehicle by vehicle).
-fn contacts(bridge: &ModalBridge, vehicle: &VehicleModel, centres: &[f64]) -> anyhow::Result<Vec<(f64, usize, f64)>> {
-    let (_, p) = vehicle.equilibrium(&vec![0.0; vehicle.contacts.len()]);
-    let mut out = Vec::new();
-    for y in centres {
-        for (c, pc) in vehicle.contacts.iter().zip(&p) {
-            let line = bridge.line_at(y + c.y_m).with_context(|| format!("no wheel line at y = {} m", y + c.y_m))?;
-            out.push((c.x_m, line, *pc));
-        }
-    }
-    Ok(out)
-}
-
-/// Girder g's static mid-span deflection under `force(c)` at every contact, front axle at x.
-fn static_under(bridge: &ModalBridge, wheels: &[(f64, usize, f64)], g: usize, x_front: f64, force: impl Fn(usize) -> f64) -> f64 {
-    let n = bridge.girder_phi.len();
-    let (mut f, mut df) = (vec![0.0; n], vec![0.0; n]);
-    let mut sum = 0.0;
-    for (c, &(xc, line, _)) in wheels.iter().enumerate() {
-        if bridge.influence[line].eval(x_front + xc, &mut f, &mut df) {
-            sum += force(c) * f[g];
-        }
-    }
-    sum
-}
-
-/// The split of one crossing's IM at girder g (R_d, R_s as the run found them). Checks the
-/// contact order on the way: under the static forces the sum must be the history's static
-/// deflection.
-pub fn split(bridge: &ModalBridge, vehicle: &VehicleModel, centres: &[f64], h: &History, g: usize, rd: f64, rs: f64) -> anyhow::Result<Split> {
-    let wheels = contacts(bridge, vehicle, centres)?;
-    let weight: f64 = wheels.iter().map(|w| w.2).sum();
-    let load = |n: usize| h.tyre_force_n.iter().map(|p| p[n]).sum::<f64>() / weight - 1.0;
-    let mut rq_max = f64::NEG_INFINITY;
-    for n in 0..h.t_s.len() {
-        let x = h.x_front_m[n];
-        let st = static_under(bridge, &wheels, g, x, |c| wheels[c].2);
-        anyhow::ensure!(
-            (st - h.static_m[g][n]).abs() <= 1e-9 * rs.abs().max(1e-30),
-            "the contacts do not match the history's static deflection at step {n} ({st} against {})",
-            h.static_m[g][n]
-        );
-        rq_max = rq_max.max(static_under(bridge, &wheels, g, x, |c| h.tyre_force_n[c][n]));
-    }
-    let entry = h.x_front_m.iter().position(|&x| x >= 0.0).unwrap_or(0);
-    let dt = if h.t_s.len() > 1 { h.t_s[1] - h.t_s[0] } else { 1.0 };
-    let rate = if entry > 0 && entry + 1 < h.t_s.len() { (load(entry + 1) - load(entry - 1)) / (2.0 * dt) } else { 0.0 };
-    let peak = (0..h.t_s.len()).max_by(|&a, &b| h.deflection_m[g][a].total_cmp(&h.deflection_m[g][b])).unwrap_or(0);
-    Ok(Split {
-        im: rd / rs - 1.0,
-        truck_part: rq_max / rs - 1.0,
-        bridge_part: (rd - rq_max) / rs,
-        entry_load: load(entry),
-        entry_rate_per_s: rate,
-        x_peak_m: h.x_front_m[peak],
-        load_at_peak: load(peak),
-    })
-}
-
-struct Row {
-    cell: Cell,
-    girder: usize,
-    pipeline_im: f64,
-    case_mean: f64,
-    liftoff: bool,
-    split: Split,
-}
-
-pub fn tails(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan, results: &Path, figures: &Path, progress: bool) -> anyhow::Result<i32> {
-    let walk = Walk { pipeline, plan, store, progress };
-    let reports = walk.walk(&["impact".to_string()], Mode::Execute).map_err(anyhow::Error::msg)?;
+/// Runs the `tails` stage (and what it needs), then writes its table, TAILS.md, the figure, the
+/// extremes' case files and the page.
+fn tails(env: &super::env::Env, plan: &Plan, results: &Path, figures: &Path) -> anyhow::Result<i32> {
+    let walk = env.walk(plan);
+    let reports = walk.walk(&[stage_tails::ID.to_string()], Mode::Execute).map_err(anyhow::Error::msg)?;
     if let Some(bad) = reports.iter().find(|r| r.state.is_error()) {
         anyhow::bail!("stage {} did not complete: {:?}", bad.stage, bad.state);
     }
@@ -137,84 +43,23 @@ pub fn tails(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan, results: &Pa
         let a = reports.iter().flat_map(|r| r.outputs.iter()).find(|a| a.record.name == name).with_context(|| format!("no {name} artifact"))?;
         Ok(Table::from_parquet(&a.bytes)?)
     };
-    let ims = artifact("impact_factors")?;
-    let coupled = artifact("coupled")?;
+    let table = artifact(stage_tails::TAILS.name)?;
+    let rows = stage_tails::rows(&table)?;
     let settings = crate::stages::settings(plan);
     let truck = plan.vehicle.truck.model();
-    // The bridges, as the coupled stage builds them, per (bridge, load case).
     let mut bridges: BTreeMap<(u32, u8), ModalBridge> = BTreeMap::new();
     for &b in &plan.design.main_bridges {
-        let data =
-            study::read_bridge(&artifact(&format!("deck_b{b}"))?, &artifact(&format!("girders_b{b}"))?, &artifact(&format!("spectrum_b{b}"))?)?;
+        let t = |h: crate::engine::Handle| artifact(&format!("{}{b}", h.name));
+        let data = study::read_bridge(&t(study::MODES_DECK)?, &t(study::MODES_GIRDERS)?, &t(study::MODES_SPECTRUM)?)?;
         for &lc in &plan.design.load_cases {
             bridges.insert((b, lc), study::modal_bridge(&settings, &data, &truck, &settings.lanes(lc))?);
         }
     }
-    // Lift-off per crossing (any girder's row carries it).
-    let (cb, cl, cs, cc, cr, lift) = (
-        coupled.i64s("bridge")?,
-        coupled.i64s("load_case")?,
-        coupled.f64s("speed_kmh")?,
-        coupled.strs("road_class")?,
-        coupled.i64s("replicate")?,
-        coupled.bools("liftoff")?,
-    );
-    let mut lifted = BTreeMap::new();
-    for i in 0..coupled.height() {
-        lifted.insert((cb[i], cl[i], cs[i].to_bits(), cc[i].clone(), cr[i]), lift[i]);
-    }
-    let (b, l, s, c, r, g, im) = (
-        ims.i64s("bridge")?,
-        ims.i64s("load_case")?,
-        ims.f64s("speed_kmh")?,
-        ims.strs("road_class")?,
-        ims.i64s("replicate")?,
-        ims.i64s("girder")?,
-        ims.f64s("im")?,
-    );
-    let mut sums: BTreeMap<(i64, i64, u64, String), (f64, usize)> = BTreeMap::new();
-    let rows: Vec<usize> = (0..ims.height()).filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32))).collect();
-    for &i in &rows {
-        let e = sums.entry((b[i], l[i], s[i].to_bits(), c[i].clone())).or_insert((0.0, 0));
-        e.0 += im[i];
-        e.1 += 1;
-    }
-    let out: Vec<anyhow::Result<Row>> = rows
-        .par_iter()
-        .map(|&i| {
-            let class = RoadClass::from_name(&c[i]).with_context(|| format!("road class {:?}", c[i]))?;
-            let cell = Cell { bridge: b[i] as u32, load_case: l[i] as u8, speed_kmh: s[i], class, replicate: r[i] as u32 };
-            let bridge = &bridges[&(cell.bridge, cell.load_case)];
-            let centres = settings.lanes(cell.load_case);
-            let spec = study::spec_of(&plan.road, &cell, bridge.span_m, plan.seed);
-            let profile = study::profile_of(&spec, plan.seed, &cell.id());
-            let res = study::crossing::run(&settings, bridge, &truck, &centres, &profile, cell.speed_kmh / 3.6, true)?;
-            let gi = g[i] as usize - 1;
-            let h = res.history.as_ref().context("no history")?;
-            let split = split(bridge, &truck, &centres, h, gi, res.rd_m[gi], res.rs_m[gi])?;
-            anyhow::ensure!(
-                (split.im - im[i]).abs() <= 1e-9,
-                "crossing {}: rerun IM {} differs from impact_factors.parquet's {}: the cache and this code disagree",
-                cell.id(),
-                split.im,
-                im[i]
-            );
-            let (sum, n) = sums[&(b[i], l[i], s[i].to_bits(), c[i].clone())];
-            Ok(Row {
-                girder: gi + 1,
-                pipeline_im: im[i],
-                case_mean: sum / n as f64,
-                liftoff: lifted.get(&(b[i], l[i], s[i].to_bits(), c[i].clone(), r[i])).copied().unwrap_or(false),
-                cell,
-                split,
-            })
-        })
-        .collect();
-    let rows: Vec<Row> = out.into_iter().collect::<anyhow::Result<_>>()?;
     let write = |path: std::path::PathBuf, bytes: &[u8]| {
         crate::engine::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()))
     };
-    write(results.join("tails.parquet"), &table(&rows).to_parquet()?)?;
+    // The published table: the stage's, less the split's own IM (within 1e-9 of `im`).
+    write(results.join("tails.parquet"), &table.without(stage_tails::columns::SPLIT_IM).to_parquet()?)?;
     let ext = extremes(&rows);
     let pic = figure(plan, &bridges, &truck, &settings, &rows, &ext)?;
     write(figures.join("tails.svg"), &pic.svg)?;
@@ -239,26 +84,6 @@ fn extremes(rows: &[Row]) -> [(&'static str, usize); 3] {
         ("furthest-above-its-case", by(&|r| if r.case_mean > 0.0 { r.split.im / r.case_mean } else { f64::NEG_INFINITY })),
         ("largest", by(&|r| r.split.im)),
     ]
-}
-
-fn table(rows: &[Row]) -> Table {
-    let f = |v: fn(&Row) -> f64| Column::F64(rows.iter().map(v).collect());
-    Table::new()
-        .with("bridge", Column::I64(rows.iter().map(|r| r.cell.bridge as i64).collect()))
-        .with("load_case", Column::I64(rows.iter().map(|r| r.cell.load_case as i64).collect()))
-        .with("speed_kmh", f(|r| r.cell.speed_kmh))
-        .with("road_class", Column::Str(rows.iter().map(|r| r.cell.class.name().to_string()).collect()))
-        .with("replicate", Column::I64(rows.iter().map(|r| r.cell.replicate as i64).collect()))
-        .with("girder", Column::I64(rows.iter().map(|r| r.girder as i64).collect()))
-        .with("im", f(|r| r.pipeline_im))
-        .with("case_mean_im", f(|r| r.case_mean))
-        .with("truck_part", f(|r| r.split.truck_part))
-        .with("bridge_part", f(|r| r.split.bridge_part))
-        .with("entry_load_ratio", f(|r| r.split.entry_load))
-        .with("entry_load_rate_per_s", f(|r| r.split.entry_rate_per_s))
-        .with("x_peak_m", f(|r| r.split.x_peak_m))
-        .with("load_ratio_at_peak", f(|r| r.split.load_at_peak))
-        .with("liftoff", Column::Bool(rows.iter().map(|r| r.liftoff).collect()))
 }
 
 /// A `repro simulate` case file of a crossing of the pipeline.
@@ -433,7 +258,7 @@ fn figure(
         let profile = study::profile_of(&study::spec_of(&plan.road, &r.cell, bridge.span_m, plan.seed), plan.seed, &r.cell.id());
         let res = study::crossing::run(settings, bridge, truck, &centres, &profile, r.cell.speed_kmh / 3.6, true)?;
         let h = res.history.as_ref().context("no history")?;
-        let wheels = contacts(bridge, truck, &centres)?;
+        let wheels = contacts(bridge, truck, &centres).map_err(anyhow::Error::msg)?;
         let g = r.girder - 1;
         let on: Vec<usize> =
             (0..h.t_s.len()).filter(|&n| h.x_front_m[n] >= -5.0 && h.x_front_m[n] <= bridge.span_m + truck.length_m() + 5.0).collect();
@@ -464,62 +289,4 @@ fn figure(
         });
     }
     plot::picture(&charts, 1, (900, 360)).map_err(anyhow::Error::msg)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A constant moving force on a beam: its tyre force is its weight, so R_q is R_s and the
-    /// truck part is zero up to the history's sampling of the static maximum (below 1e-5 at
-    /// 1 ms); the bridge part is then the whole IM.
-    #[test]
-    fn a_moving_force_has_no_truck_part() {
-        let beam = ModalBridge::beam(20.0, 2e10, 8000.0, 0.02, 3);
-        let force = crate::vehicle::moving_forces(&[(0.0, 1e5)]);
-        let settings = study::Settings {
-            dt_s: 0.0005,
-            damping_ratio: 0.02,
-            free_vibration_periods: 1.0,
-            static_correction: true,
-            lane_centres_m: vec![0.0, 0.0],
-            approach_m: 0.0,
-            contact: crate::coupled::ContactLaw::Unilateral,
-        };
-        let profile = crate::road::Profile { x0_m: -5.0, spacing_m: 0.05, elevation_m: vec![0.0; 2000], slope: vec![0.0; 2000] };
-        let res = study::crossing::run(&settings, &beam, &force, &[0.0], &profile, 20.0, true).unwrap();
-        let s = split(&beam, &force, &[0.0], res.history.as_ref().unwrap(), 0, res.rd_m[0], res.rs_m[0]).unwrap();
-        assert!(s.truck_part.abs() < 1e-5, "{s:?}");
-        assert!((s.truck_part + s.bridge_part - s.im).abs() < 1e-12);
-        assert!(s.im > 0.01, "a 20 m/s force on a 20 m beam amplifies: {s:?}");
-        assert!(s.entry_load.abs() < 1e-12);
-    }
-
-    /// A sprung mass bouncing onto the bridge: its tyre force varies, so the truck part is
-    /// nonzero and follows the load ratio at the peak.
-    #[test]
-    fn a_bouncing_mass_has_a_truck_part() {
-        let beam = ModalBridge::beam(20.0, 2e10, 8000.0, 0.02, 3);
-        let mass = crate::vehicle::sprung_mass(10000.0, 4e5, 2e3, 9.81);
-        let settings = study::Settings {
-            dt_s: 0.0005,
-            damping_ratio: 0.02,
-            free_vibration_periods: 1.0,
-            static_correction: true,
-            lane_centres_m: vec![0.0, 0.0],
-            approach_m: 20.0,
-            contact: crate::coupled::ContactLaw::Unilateral,
-        };
-        // A 1 cm sine of 7 m wavelength on the approach sets the mass (2 Hz) bouncing.
-        let k = 2.0 * std::f64::consts::PI / 7.0;
-        let x = |i: usize| -21.0 + i as f64 * 0.05;
-        let elevation: Vec<f64> = (0..2000).map(|i| if x(i) < 0.0 { 0.01 * (k * x(i)).sin() } else { 0.0 }).collect();
-        let slope: Vec<f64> = (0..2000).map(|i| if x(i) < 0.0 { 0.01 * k * (k * x(i)).cos() } else { 0.0 }).collect();
-        let profile = crate::road::Profile { x0_m: -21.0, spacing_m: 0.05, elevation_m: elevation, slope };
-        let res = study::crossing::run(&settings, &beam, &mass, &[0.0], &profile, 15.0, true).unwrap();
-        let s = split(&beam, &mass, &[0.0], res.history.as_ref().unwrap(), 0, res.rd_m[0], res.rs_m[0]).unwrap();
-        assert!(s.truck_part.abs() > 0.02, "{s:?}");
-        assert!(s.entry_load.abs() > 0.01, "{s:?}");
-        assert!((s.truck_part + s.bridge_part - s.im).abs() < 1e-12);
-    }
 }

@@ -56,12 +56,14 @@ impl<P> Pipeline<P> {
         self.stages.iter().find(|s| s.id() == id).map(|s| s.as_ref())
     }
 
-    /// The targets and everything upstream of them, in pipeline order. `all` selects every stage.
+    /// The targets and everything upstream of them, in pipeline order. `all` selects every stage
+    /// but the on-demand ones ([`super::Stage::ON_DEMAND`]).
     pub fn closure(&self, targets: &[String]) -> Result<Vec<usize>, String> {
         let mut want = vec![false; self.stages.len()];
         for t in targets {
             if t == "all" {
-                want.iter_mut().for_each(|w| *w = true);
+                // Every stage but those run only when named.
+                want.iter_mut().zip(&self.stages).for_each(|(w, s)| *w |= !s.on_demand());
                 continue;
             }
             let i = self.index(t).ok_or_else(|| format!("unknown stage `{t}`; stages are: all, {}", self.ids().join(", ")))?;

@@ -124,6 +124,9 @@ pub trait Stage: Sync {
     const WRITES: &'static [Handle] = &[];
     /// Bump to force a recompute when nothing else in the key would change.
     const VERSION: u32 = 1;
+    /// A stage run only when named (`repro run tails`): `all` leaves it out, with what only it
+    /// needs upstream.
+    const ON_DEMAND: bool = false;
     fn run(&self, params: &Self::Params, ctx: &Ctx) -> Result<Vec<Output>, StageError>;
     /// Lines for a person, printed after the stage computes (e.g. a comparison with the paper).
     fn summary(&self, _outputs: &[Artifact]) -> Vec<String> {
@@ -137,6 +140,7 @@ pub trait Node<P>: Sync {
     fn deps(&self) -> &'static [&'static str];
     fn reads(&self) -> &'static [Handle];
     fn writes(&self) -> &'static [Handle];
+    fn on_demand(&self) -> bool;
     fn version(&self) -> u32;
     /// The package whose closure is the stage's code fingerprint.
     fn package(&self) -> &'static str;
@@ -177,6 +181,9 @@ impl<P, S: Stage> Node<P> for Wired<S, P> {
     }
     fn writes(&self) -> &'static [Handle] {
         S::WRITES
+    }
+    fn on_demand(&self) -> bool {
+        S::ON_DEMAND
     }
     fn version(&self) -> u32 {
         S::VERSION

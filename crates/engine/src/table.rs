@@ -97,6 +97,12 @@ impl Table {
         self.columns.first().map_or(0, |(_, c)| c.len())
     }
 
+    /// The table without the column `name` (the same table if it has none).
+    pub fn without(mut self, name: &str) -> Self {
+        self.columns.retain(|(n, _)| n != name);
+        self
+    }
+
     /// The column names, in order.
     pub fn names(&self) -> Vec<&str> {
         self.columns.iter().map(|(n, _)| n.as_str()).collect()
