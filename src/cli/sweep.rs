@@ -31,9 +31,14 @@ use super::{usage, Exit};
 use crate::engine::{Column, Mode, Pipeline, Store, Table, Walk};
 use crate::plan::compose::{at_path, compose};
 use crate::plan::Plan;
+use crate::stage_statistics::confidence::columns as conf;
+use crate::stage_statistics::distribution::columns as chi;
+use crate::stage_statistics::impact::columns as im;
 use crate::stage_statistics::paper::CLASS_COLUMNS;
+use crate::stage_statistics::reliability::columns as rel;
 use crate::stage_statistics::sample::{Data, Statistic};
 use crate::stage_statistics::trends::{CLEAR, TEST_LEVEL};
+use crate::study::columns as key;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -169,14 +174,14 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
     let get = |n: &str| tables.get(n).ok_or_else(|| anyhow::anyhow!("the run wrote no {n} table"));
     let mut out = Vec::new();
     let chi = get("chi_square")?;
-    let (dist, pass) = (chi.strs("distribution")?, chi.bools("passes")?);
+    let (dist, pass) = (chi.strs(chi::DISTRIBUTION)?, chi.bools(chi::PASSES)?);
     let cells = dist.iter().filter(|d| *d == "extreme-i").count();
     for d in ["extreme-i", "log-normal", "normal"] {
         out.push((format!("{d} passes (of {cells})"), (0..chi.height()).filter(|&i| dist[i] == d && pass[i]).count() as f64));
     }
     // Extreme-I's verdicts cell by cell against the paper's Tables 3-4 (its threshold 18.48).
-    let (lc, class, thr) = (chi.i64s("load_case")?, chi.strs("road_class")?, chi.f64s("threshold")?);
-    let (chi2, paper) = (chi.f64s("chi2")?, crate::stage_statistics::paper::published());
+    let (lc, class, thr) = (chi.i64s(key::LOAD_CASE)?, chi.strs(key::ROAD_CLASS)?, chi.f64s(chi::THRESHOLD)?);
+    let (chi2, paper) = (chi.f64s(chi::CHI2)?, crate::stage_statistics::paper::published());
     let matches = (0..chi.height())
         .filter(|&i| dist[i] == "extreme-i")
         .filter(|&i| {
@@ -186,24 +191,24 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
         .count();
     out.push((format!("extreme-i verdicts as the paper (of {cells})"), matches as f64));
     let conf_t = get("confidence")?;
-    let conf = conf_t.f64s("confidence")?.to_vec();
+    let conf = conf_t.f64s(conf::CONFIDENCE)?.to_vec();
     out.push(("Table 5 confidence, min".into(), conf.iter().copied().fold(f64::INFINITY, f64::min)));
     out.push(("Table 5 confidence, max".into(), conf.iter().copied().fold(f64::NEG_INFINITY, f64::max)));
     // The order of the groups: Bridge 1's mean confidence over the classes less the others'.
-    let groups = conf_t.strs("bridges")?;
+    let groups = conf_t.strs(chi::BRIDGES)?;
     let mean_of = |first: bool| {
         let v: Vec<f64> = (0..conf.len()).filter(|&i| (groups[i] == groups[0]) == first).map(|i| conf[i]).collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
     out.push(("Table 5: shortest group's mean confidence less the others' (points)".into(), 100.0 * (mean_of(true) - mean_of(false))));
     let exc = get("exceedance")?;
-    let (el, ee) = (exc.i64s("load_case")?, exc.i64s("exceed")?);
+    let (el, ee) = (exc.i64s(key::LOAD_CASE)?, exc.i64s(conf::EXCEED)?);
     out.push((
         "Table 6 max exceedances (load case I)".into(),
         (0..exc.height()).filter(|&i| el[i] == 1).map(|i| ee[i]).max().map_or(f64::NAN, |m| m as f64),
     ));
     let ims = get("impact_factors")?;
-    let (b, l, c, im) = (ims.i64s("bridge")?, ims.i64s("load_case")?, ims.strs("road_class")?, ims.f64s("im")?);
+    let (b, l, c, im) = (ims.i64s(key::BRIDGE)?, ims.i64s(key::LOAD_CASE)?, ims.strs(key::ROAD_CLASS)?, ims.f64s(im::IM)?);
     for class in class_names().iter().rev() {
         let v: Vec<f64> = (0..ims.height())
             .filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32)) && (l[i] == 1 || l[i] == 2) && c[i] == *class)
@@ -216,11 +221,11 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
     out.push((format!("non-positive IMs (of {})", main_im.len()), main_im.iter().filter(|&&x| x <= 0.0).count() as f64));
     // Section 5: every case mean with a COV below 10 % (20 replicates).
     let means = get("im_means")?;
-    let (mb, cov) = (means.i64s("bridge")?, means.f64s("cov_of_mean")?);
+    let (mb, cov) = (means.i64s(key::BRIDGE)?, means.f64s(im::COV_OF_MEAN)?);
     let main_cases: Vec<f64> = (0..means.height()).filter(|&i| plan.design.main_bridges.contains(&(mb[i] as u32))).map(|i| cov[i]).collect();
     out.push((format!("case means with a COV below 10 % (of {})", main_cases.len()), main_cases.iter().filter(|&&c| c < 0.1).count() as f64));
     let st = get("static")?;
-    let (gov, g, pg) = (st.bools("governing")?, st.i64s("girder")?, st.i64s("paper_girder")?);
+    let (gov, g, pg) = (st.bools(im::GOVERNING)?, st.i64s(key::GIRDER)?, st.i64s(im::PAPER_GIRDER)?);
     let named = (0..st.height()).filter(|&i| gov[i] && pg[i] > 0).count();
     out.push((
         format!("governing girders as the paper (of {named})"),
@@ -242,7 +247,7 @@ pub fn metrics(tables: &BTreeMap<String, Table>, plan: &Plan) -> anyhow::Result<
     // The reliability index (stage `reliability`, Monte Carlo, finite-element share): its range
     // over the classes' bridge means per design IM, and its lowest value.
     let rel = get("reliability")?;
-    let (k, sh, cl, beta) = (rel.strs("design_im")?, rel.strs("share")?, rel.strs("road_class")?, rel.f64s("beta_mc")?);
+    let (k, sh, cl, beta) = (rel.strs(rel::DESIGN_IM)?, rel.strs(rel::SHARE)?, rel.strs(key::ROAD_CLASS)?, rel.f64s(rel::BETA_MC)?);
     for (kind, label) in [("aashto-lrfd", "AASHTO LRFD 0.33"), ("proposed", "Eq. (11)")] {
         let fe = |i: usize| k[i] == kind && sh[i] == "finite-element";
         let means: Vec<f64> = class_names()

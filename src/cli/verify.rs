@@ -6,6 +6,7 @@
 
 use crate::engine::Table;
 use crate::stage_statistics::check::{Kind, Verdict};
+use crate::stage_statistics::report::columns as ver;
 
 /// `repro verify`: runs what the report needs, publishes, and prints every check.
 pub fn run(env: &super::env::Env) -> anyhow::Result<i32> {
@@ -27,9 +28,16 @@ pub fn run(env: &super::env::Env) -> anyhow::Result<i32> {
 
 /// Prints the checks; returns the exit code.
 pub fn print(t: &Table) -> anyhow::Result<i32> {
-    let (name, src, kind, paper, ours) = (t.strs("check")?, t.strs("source")?, t.strs("kind")?, t.f64s("paper")?, t.f64s("ours")?);
-    let (lo, hi, dist, unit, rule, verdict, required) =
-        (t.f64s("lo")?, t.f64s("hi")?, t.f64s("distance")?, t.strs("unit")?, t.strs("rule")?, t.strs("verdict")?, t.bools("required")?);
+    let (name, src, kind, paper, ours) = (t.strs(ver::CHECK)?, t.strs(ver::SOURCE)?, t.strs(ver::KIND)?, t.f64s(ver::PAPER)?, t.f64s(ver::OURS)?);
+    let (lo, hi, dist, unit, rule, verdict, required) = (
+        t.f64s(ver::LO)?,
+        t.f64s(ver::HI)?,
+        t.f64s(ver::DISTANCE)?,
+        t.strs(ver::UNIT)?,
+        t.strs(ver::RULE)?,
+        t.strs(ver::VERDICT)?,
+        t.bools(ver::REQUIRED)?,
+    );
     // The table's words, read back into the report's types.
     let kind: Vec<Option<Kind>> = kind.iter().map(|k| Kind::from_name(k)).collect();
     let verdict_of: Vec<Option<Verdict>> = verdict.iter().map(|v| Verdict::from_name(v)).collect();
@@ -53,7 +61,7 @@ pub fn print(t: &Table) -> anyhow::Result<i32> {
     let (fp, ff) = (count(Kind::Formula, Verdict::Pass), count(Kind::Formula, Verdict::Fail));
     let r = Kind::Reproduction;
     let (ra, rc, ri, rd) = (count(r, Verdict::Agrees), count(r, Verdict::Consistent), count(r, Verdict::Inconclusive), count(r, Verdict::Differs));
-    let basis = t.strs("basis")?;
+    let basis = t.strs(ver::BASIS)?;
     let agree_by = |b: &str| (0..t.height()).filter(|&i| kind[i] == Some(r) && verdict_of[i] == Some(Verdict::Agrees) && basis[i] == b).count();
     println!("formula checks: {fp} passed, {ff} failed");
     println!("calibration: {} shown (not counted)", total(Kind::Calibration));

@@ -10,10 +10,15 @@ use ::plan::{Design, FiguresPlan, Plan, ResponseKind, StatisticsPlan};
 use ::plot::{self, Bars, Chart, Print, Series, COLORS};
 use ::road::RoadClass;
 use ::stats::{Dist, Family};
+use ::study::columns as key;
 use ::study::Spans;
+use stage_statistics::bootstrap::columns as boot;
 use stage_statistics::catalogue;
+use stage_statistics::distribution::columns as chi;
 use stage_statistics::distribution::CHI_SQUARE;
+use stage_statistics::impact::columns as im;
 use stage_statistics::impact::{IMPACT_FACTORS, IM_MEANS, STATIC};
+use stage_statistics::reliability::columns as rel;
 use stage_statistics::reliability::RELIABILITY;
 use stage_statistics::report::BOOTSTRAP;
 
@@ -74,7 +79,7 @@ pub fn fig_static(stat: &Table, lc: u8, bridges: &[u32], kind: ResponseKind) -> 
         ResponseKind::PeakDeflection => ("deflection along the middle third", "deflection (mm)"),
         ResponseKind::BottomStrain => ("bottom-fibre strain at mid-span", "strain (x 1e-3)"),
     };
-    let (b, l, g, rs) = (stat.i64s("bridge")?, stat.i64s("load_case")?, stat.i64s("girder")?, stat.f64s("rs_m")?);
+    let (b, l, g, rs) = (stat.i64s(key::BRIDGE)?, stat.i64s(key::LOAD_CASE)?, stat.i64s(key::GIRDER)?, stat.f64s(im::RS_M)?);
     let series = bridges
         .iter()
         .enumerate()
@@ -98,7 +103,8 @@ pub fn fig_static(stat: &Table, lc: u8, bridges: &[u32], kind: ResponseKind) -> 
 /// Figs. 7 and 10: mean IM against speed, one panel per bridge, one line per class, with
 /// AASHTO LRFD and Eq. (10).
 pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, StageError> {
-    let (b, l, s, c, m) = (means.i64s("bridge")?, means.i64s("load_case")?, means.f64s("speed_kmh")?, means.strs("road_class")?, means.f64s("mean")?);
+    let (b, l, s, c, m) =
+        (means.i64s(key::BRIDGE)?, means.i64s(key::LOAD_CASE)?, means.f64s(key::SPEED_KMH)?, means.strs(key::ROAD_CLASS)?, means.f64s(im::MEAN)?);
     let speeds = &plan.design.speeds_kmh;
     let (s0, s1) = (speeds.iter().cloned().fold(f64::INFINITY, f64::min), speeds.iter().cloned().fold(0.0, f64::max));
     let fig = if lc == 1 { 7 } else { 10 };
@@ -168,12 +174,12 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
             counts[(((v - lo) / w) as usize).min(n - 1)] += 1;
         }
         let bins = (0..n).map(|i| (lo + i as f64 * w, lo + (i + 1) as f64 * w, counts[i] as f64 / (x.len() as f64 * w))).collect();
-        let (cl, cd, cc) = (chi.i64s("load_case")?, chi.strs("distribution")?, chi.strs("road_class")?);
+        let (cl, cd, cc) = (chi.i64s(key::LOAD_CASE)?, chi.strs(chi::DISTRIBUTION)?, chi.strs(key::ROAD_CLASS)?);
         let row = (0..chi.height()).find(|&i| cl[i] == lc as i64 && cd[i] == "extreme-i" && cc[i] == class.name());
         let mut series = Vec::new();
         if let Some(i) = row {
-            let d = Dist { family: Family::ExtremeI, a: chi.f64s("param1")?[i], b: chi.f64s("param2")?[i] };
-            let (chi2, thr, pass) = (chi.f64s("chi2")?[i], chi.f64s("threshold")?[i], chi.bools("passes")?[i]);
+            let d = Dist { family: Family::ExtremeI, a: chi.f64s(chi::PARAM1)?[i], b: chi.f64s(chi::PARAM2)?[i] };
+            let (chi2, thr, pass) = (chi.f64s(chi::CHI2)?[i], chi.f64s(chi::THRESHOLD)?[i], chi.bools(chi::PASSES)?[i]);
             let pts = (0..=200).map(|k| lo - w + (hi - lo + 2.0 * w) * k as f64 / 200.0).map(|v| (v, d.pdf(v))).collect();
             let verdict = if pass { format!("< {thr:.2}, passes") } else { format!(">= {thr:.2}, fails") };
             // The panel's own legend: its fit's chi-square and verdict; the key is the figure's.
@@ -219,8 +225,8 @@ fn chi_square_method(st: &StatisticsPlan) -> String {
 /// (None: every speed), class `class` ("": every class).
 fn mean_im(boot: &Table, bridges: &str, lc: u8, speed: Option<f64>, class: &str) -> Result<(f64, f64, f64), StageError> {
     let (st, b, l, v, c) =
-        (boot.strs("statistic")?, boot.strs("bridges")?, boot.i64s("load_case")?, boot.f64s("speed_kmh")?, boot.strs("road_class")?);
-    let (e, lo, hi) = (boot.f64s("estimate")?, boot.f64s("lo")?, boot.f64s("hi")?);
+        (boot.strs(boot::STATISTIC)?, boot.strs(boot::BRIDGES)?, boot.i64s(key::LOAD_CASE)?, boot.f64s(key::SPEED_KMH)?, boot.strs(key::ROAD_CLASS)?);
+    let (e, lo, hi) = (boot.f64s(boot::ESTIMATE)?, boot.f64s(boot::LO)?, boot.f64s(boot::HI)?);
     (0..boot.height())
         .find(|&i| st[i] == "mean_im" && b[i] == bridges && l[i] == lc as i64 && c[i] == class && speed.map_or(v[i].is_nan(), |s| v[i] == s))
         .map(|i| (e[i], lo[i], hi[i]))
@@ -364,7 +370,8 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
 /// Monte Carlo beta of every main bridge (points) and their mean (line), the live load shared
 /// by the finite-element fields; the LRFD target as a dashed line.
 pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Chart>, StageError> {
-    let (l, c, k, sh, beta) = (rel.i64s("load_case")?, rel.strs("road_class")?, rel.strs("design_im")?, rel.strs("share")?, rel.f64s("beta_mc")?);
+    let (l, c, k, sh, beta) =
+        (rel.i64s(key::LOAD_CASE)?, rel.strs(key::ROAD_CLASS)?, rel.strs(rel::DESIGN_IM)?, rel.strs(rel::SHARE)?, rel.f64s(rel::BETA_MC)?);
     let classes = rough(plan);
     let names =
         [("aashto-lrfd", "designed with AASHTO LRFD 0.33"), ("aashto-standard", "designed with Eq. (10)"), ("proposed", "designed with Eq. (11)")];
@@ -419,7 +426,7 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
 /// The first mode shapes of a bridge: the deck's vertical displacement as a colour map.
 pub fn fig_modes(deck: &Table, modes: &Table, bridge: u32, shown: usize) -> Result<Vec<Chart>, StageError> {
     let (field, ix, iy, x, y, w) = (deck.i64s("field")?, deck.i64s("ix")?, deck.i64s("iy")?, deck.f64s("x_m")?, deck.f64s("y_m")?, deck.f64s("w")?);
-    let (mb, mm, mf, mk) = (modes.i64s("bridge")?, modes.i64s("mode")?, modes.f64s("freq_hz")?, modes.strs("kind")?);
+    let (mb, mm, mf, mk) = (modes.i64s(key::BRIDGE)?, modes.i64s("mode")?, modes.f64s("freq_hz")?, modes.strs("kind")?);
     let nx = ix.iter().copied().max().unwrap_or(0) as usize + 1;
     let ny = iy.iter().copied().max().unwrap_or(0) as usize + 1;
     let mut out = Vec::new();
@@ -486,7 +493,7 @@ fn half_waves(w: &dyn Fn(usize, usize) -> f64, nx: usize, ny: usize) -> (usize, 
 
 /// A sample road profile per class (replicate 1 of profiles_sample).
 pub fn fig_profiles(sample: &Table) -> Result<Chart, StageError> {
-    let (c, r, x, z) = (sample.strs("road_class")?, sample.i64s("replicate")?, sample.f64s("x_m")?, sample.f64s("elevation_m")?);
+    let (c, r, x, z) = (sample.strs(key::ROAD_CLASS)?, sample.i64s(key::REPLICATE)?, sample.f64s("x_m")?, sample.f64s("elevation_m")?);
     let mut names: Vec<String> = Vec::new();
     for v in c {
         if !names.contains(v) {
@@ -607,7 +614,7 @@ impl Stage for Figures {
         put("profiles_", vec![fig_profiles(&ctx.read(PROFILE_SAMPLE)?)?])?;
         put("crossing_", vec![fig_crossing(&ctx.read(HISTORY)?, &plan.history_case)?])?;
         let rel = ctx.read(RELIABILITY)?;
-        let target = rel.f64s("target_beta")?.first().copied().unwrap_or(f64::NAN);
+        let target = rel.f64s(rel::TARGET_BETA)?.first().copied().unwrap_or(f64::NAN);
         put("reliability", fig_reliability(plan, &rel, target)?)?;
         Ok(out)
     }
@@ -683,7 +690,8 @@ mod tests {
         assert_eq!(p.len(), 6, "(a)-(e) and the key");
         // (b): the mean over bridges and classes at 30 km/h, inside its band.
         let at30 = p[1].series[0].points[0];
-        let want: f64 = (0..t.height()).filter(|&i| t.f64s("speed_kmh").unwrap()[i] == 30.0).map(|i| t.f64s("im").unwrap()[i]).sum::<f64>() / 24.0;
+        let want: f64 =
+            (0..t.height()).filter(|&i| t.f64s(key::SPEED_KMH).unwrap()[i] == 30.0).map(|i| t.f64s(im::IM).unwrap()[i]).sum::<f64>() / 24.0;
         assert_eq!(at30.0, 30.0);
         assert!((at30.1 - want).abs() < 1e-12);
         let (lo, hi) = p[1].series[0].band[0];

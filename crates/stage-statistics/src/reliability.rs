@@ -42,6 +42,49 @@ pub const RELIABILITY_INPUTS: Handle = Handle::new(ID, "reliability_inputs");
 /// The LRFR rating factors.
 pub const RATING: Handle = Handle::new(ID, "rating");
 
+/// The column names of the reliability stage's tables (`reliability`, `reliability_inputs`,
+/// `rating`); `alpha_<variable>` and `design_point_<variable>` are one a variable.
+pub mod columns {
+    pub use crate::distribution::columns::{DISTRIBUTION, PARAM1, PARAM1_NAME, PARAM2, PARAM2_NAME};
+    pub use crate::impact::columns::{BRIDGE, GIRDER, LOAD_CASE, MEAN, ROAD_CLASS, SD};
+    pub const BETA_FORM: &str = "beta_form";
+    pub const BETA_MC: &str = "beta_mc";
+    pub const BETA_MC_HI: &str = "beta_mc_hi";
+    pub const BETA_MC_LO: &str = "beta_mc_lo";
+    pub const BETA_SORM: &str = "beta_sorm";
+    pub const BIAS: &str = "bias";
+    pub const CAPACITY_FROM: &str = "capacity_from";
+    pub const CAPACITY_KNM: &str = "capacity_knm";
+    pub const COV: &str = "cov";
+    pub const CURVATURE_MAX: &str = "curvature_max";
+    pub const CURVATURE_MIN: &str = "curvature_min";
+    pub const DC_KNM: &str = "dc_knm";
+    pub const DESIGN_IM: &str = "design_im";
+    pub const DISTRIBUTION_FACTOR: &str = "distribution_factor";
+    pub const DW_KNM: &str = "dw_knm";
+    pub const FORM_ERROR: &str = "form_error";
+    pub const FORM_WITHIN_MC: &str = "form_within_mc";
+    pub const SORM_WITHIN_MC: &str = "sorm_within_mc";
+    pub const FORM_ITERATIONS: &str = "form_iterations";
+    pub const IM: &str = "im";
+    pub const IM_DESIGN: &str = "im_design";
+    pub const LIMIT_STATE: &str = "limit_state";
+    pub const LL_IM_KNM: &str = "ll_im_knm";
+    pub const MC_LEVEL: &str = "mc_level";
+    pub const MC_SAMPLES: &str = "mc_samples";
+    pub const NOMINAL_KNM: &str = "nominal_knm";
+    pub const PF_FORM: &str = "pf_form";
+    pub const PF_MC: &str = "pf_mc";
+    pub const PF_MC_SE: &str = "pf_mc_se";
+    pub const RATING_IM: &str = "rating_im";
+    pub const RF_INVENTORY: &str = "rf_inventory";
+    pub const RF_OPERATING: &str = "rf_operating";
+    pub const RN_KNM: &str = "rn_knm";
+    pub const SHARE: &str = "share";
+    pub const TARGET_BETA: &str = "target_beta";
+    pub const VARIABLE: &str = "variable";
+}
+
 pub struct Reliability;
 
 /// What the reliability stage reads.
@@ -207,44 +250,44 @@ impl Stage for Reliability {
 
 /// The key columns of a row.
 fn keys(rows: &[Row], t: Table) -> Table {
-    t.with("bridge", Column::I64(rows.iter().map(|r| r.bridge as i64).collect()))
-        .with("load_case", Column::I64(rows.iter().map(|r| r.load_case as i64).collect()))
-        .with("road_class", Column::Str(rows.iter().map(|r| r.class.name().to_string()).collect()))
-        .with("design_im", Column::Str(rows.iter().map(|r| r.kind.name().to_string()).collect()))
-        .with("share", Column::Str(rows.iter().map(|r| r.share.name().to_string()).collect()))
+    t.with(columns::BRIDGE, Column::I64(rows.iter().map(|r| r.bridge as i64).collect()))
+        .with(columns::LOAD_CASE, Column::I64(rows.iter().map(|r| r.load_case as i64).collect()))
+        .with(columns::ROAD_CLASS, Column::Str(rows.iter().map(|r| r.class.name().to_string()).collect()))
+        .with(columns::DESIGN_IM, Column::Str(rows.iter().map(|r| r.kind.name().to_string()).collect()))
+        .with(columns::SHARE, Column::Str(rows.iter().map(|r| r.share.name().to_string()).collect()))
 }
 
 fn results(rows: &[Row], target: f64) -> Table {
     let f = |g: &dyn Fn(&Row) -> f64| Column::F64(rows.iter().map(g).collect());
     let form = |g: &dyn Fn(&Form) -> f64| Column::F64(rows.iter().map(|r| r.form.as_ref().map_or(f64::NAN, g)).collect());
     let mut t = keys(rows, Table::new())
-        .with("girder", Column::I64(rows.iter().map(|r| r.loads.girder as i64).collect()))
-        .with("distribution_factor", f(&|r| r.loads.df))
-        .with("im_design", f(&|r| r.im_design))
-        .with("rn_knm", f(&|r| r.rn))
-        .with("beta_form", form(&|x| x.beta))
-        .with("pf_form", form(&|x| phi(-x.beta)))
-        .with("form_iterations", Column::I64(rows.iter().map(|r| r.form.as_ref().map_or(-1, |x| x.iterations as i64)).collect()))
-        .with("form_error", Column::Str(rows.iter().map(|r| r.form.as_ref().err().cloned().unwrap_or_default()).collect()))
-        .with("beta_sorm", f(&|r| r.sorm.as_ref().map_or(f64::NAN, |s| s.beta)))
-        .with("curvature_min", f(&|r| r.sorm.as_ref().map_or(f64::NAN, |s| s.curvatures[0])))
-        .with("curvature_max", f(&|r| r.sorm.as_ref().map_or(f64::NAN, |s| s.curvatures[s.curvatures.len() - 1])))
-        .with("beta_mc", f(&|r| r.mc.beta))
-        .with("beta_mc_lo", f(&|r| r.mc.beta_lo))
-        .with("beta_mc_hi", f(&|r| r.mc.beta_hi))
-        .with("pf_mc", f(&|r| r.mc.pf))
-        .with("pf_mc_se", f(&|r| r.mc.se))
-        .with("mc_samples", Column::I64(rows.iter().map(|r| r.mc.samples as i64).collect()))
-        .with("mc_level", f(&|r| r.mc.level))
+        .with(columns::GIRDER, Column::I64(rows.iter().map(|r| r.loads.girder as i64).collect()))
+        .with(columns::DISTRIBUTION_FACTOR, f(&|r| r.loads.df))
+        .with(columns::IM_DESIGN, f(&|r| r.im_design))
+        .with(columns::RN_KNM, f(&|r| r.rn))
+        .with(columns::BETA_FORM, form(&|x| x.beta))
+        .with(columns::PF_FORM, form(&|x| phi(-x.beta)))
+        .with(columns::FORM_ITERATIONS, Column::I64(rows.iter().map(|r| r.form.as_ref().map_or(-1, |x| x.iterations as i64)).collect()))
+        .with(columns::FORM_ERROR, Column::Str(rows.iter().map(|r| r.form.as_ref().err().cloned().unwrap_or_default()).collect()))
+        .with(columns::BETA_SORM, f(&|r| r.sorm.as_ref().map_or(f64::NAN, |s| s.beta)))
+        .with(columns::CURVATURE_MIN, f(&|r| r.sorm.as_ref().map_or(f64::NAN, |s| s.curvatures[0])))
+        .with(columns::CURVATURE_MAX, f(&|r| r.sorm.as_ref().map_or(f64::NAN, |s| s.curvatures[s.curvatures.len() - 1])))
+        .with(columns::BETA_MC, f(&|r| r.mc.beta))
+        .with(columns::BETA_MC_LO, f(&|r| r.mc.beta_lo))
+        .with(columns::BETA_MC_HI, f(&|r| r.mc.beta_hi))
+        .with(columns::PF_MC, f(&|r| r.mc.pf))
+        .with(columns::PF_MC_SE, f(&|r| r.mc.se))
+        .with(columns::MC_SAMPLES, Column::I64(rows.iter().map(|r| r.mc.samples as i64).collect()))
+        .with(columns::MC_LEVEL, f(&|r| r.mc.level))
         .with(
-            "form_within_mc",
+            columns::FORM_WITHIN_MC,
             Column::Bool(rows.iter().map(|r| r.form.as_ref().is_ok_and(|x| r.mc.beta_lo <= x.beta && x.beta <= r.mc.beta_hi)).collect()),
         )
         .with(
-            "sorm_within_mc",
+            columns::SORM_WITHIN_MC,
             Column::Bool(rows.iter().map(|r| r.sorm.as_ref().is_some_and(|x| r.mc.beta_lo <= x.beta && x.beta <= r.mc.beta_hi)).collect()),
         )
-        .with("target_beta", f(&|_| target));
+        .with(columns::TARGET_BETA, f(&|_| target));
     for (i, v) in VARIABLES.iter().enumerate() {
         t = t.with(&format!("alpha_{v}"), form(&|x| x.alpha[i]));
     }
@@ -259,23 +302,23 @@ fn inputs(rows: &[Row]) -> Table {
     let each = |g: &dyn Fn(&Row, usize) -> f64| Column::F64(rows.iter().flat_map(|r| (0..n).map(move |i| g(r, i))).collect());
     let rep = |g: &dyn Fn(&Row) -> String| Column::Str(rows.iter().flat_map(|r| std::iter::repeat_n(g(r), n)).collect());
     Table::new()
-        .with("bridge", Column::I64(rows.iter().flat_map(|r| std::iter::repeat_n(r.bridge as i64, n)).collect()))
-        .with("load_case", Column::I64(rows.iter().flat_map(|r| std::iter::repeat_n(r.load_case as i64, n)).collect()))
-        .with("road_class", rep(&|r| r.class.name().into()))
-        .with("design_im", rep(&|r| r.kind.name().into()))
-        .with("share", rep(&|r| r.share.name().into()))
-        .with("limit_state", rep(&|_| "g = R - DC1 - DC2 - DW - LL (1 + IM)".into()))
-        .with("variable", Column::Str(rows.iter().flat_map(|_| VARIABLES.iter().map(|v| v.to_string())).collect()))
-        .with("distribution", Column::Str(rows.iter().flat_map(|r| r.vars.iter().map(|v| v.3.family().name().to_string())).collect()))
-        .with("nominal_knm", each(&|r, i| r.vars[i].0))
-        .with("bias", each(&|r, i| r.vars[i].1))
-        .with("mean", each(&|r, i| r.vars[i].3.mean()))
-        .with("sd", each(&|r, i| r.vars[i].3.sd()))
-        .with("cov", each(&|r, i| r.vars[i].2))
-        .with("param1_name", Column::Str(rows.iter().flat_map(|r| r.vars.iter().map(|v| v.3.params()[0].0.to_string())).collect()))
-        .with("param1", each(&|r, i| r.vars[i].3.params()[0].1))
-        .with("param2_name", Column::Str(rows.iter().flat_map(|r| r.vars.iter().map(|v| v.3.params()[1].0.to_string())).collect()))
-        .with("param2", each(&|r, i| r.vars[i].3.params()[1].1))
+        .with(columns::BRIDGE, Column::I64(rows.iter().flat_map(|r| std::iter::repeat_n(r.bridge as i64, n)).collect()))
+        .with(columns::LOAD_CASE, Column::I64(rows.iter().flat_map(|r| std::iter::repeat_n(r.load_case as i64, n)).collect()))
+        .with(columns::ROAD_CLASS, rep(&|r| r.class.name().into()))
+        .with(columns::DESIGN_IM, rep(&|r| r.kind.name().into()))
+        .with(columns::SHARE, rep(&|r| r.share.name().into()))
+        .with(columns::LIMIT_STATE, rep(&|_| "g = R - DC1 - DC2 - DW - LL (1 + IM)".into()))
+        .with(columns::VARIABLE, Column::Str(rows.iter().flat_map(|_| VARIABLES.iter().map(|v| v.to_string())).collect()))
+        .with(columns::DISTRIBUTION, Column::Str(rows.iter().flat_map(|r| r.vars.iter().map(|v| v.3.family().name().to_string())).collect()))
+        .with(columns::NOMINAL_KNM, each(&|r, i| r.vars[i].0))
+        .with(columns::BIAS, each(&|r, i| r.vars[i].1))
+        .with(columns::MEAN, each(&|r, i| r.vars[i].3.mean()))
+        .with(columns::SD, each(&|r, i| r.vars[i].3.sd()))
+        .with(columns::COV, each(&|r, i| r.vars[i].2))
+        .with(columns::PARAM1_NAME, Column::Str(rows.iter().flat_map(|r| r.vars.iter().map(|v| v.3.params()[0].0.to_string())).collect()))
+        .with(columns::PARAM1, each(&|r, i| r.vars[i].3.params()[0].1))
+        .with(columns::PARAM2_NAME, Column::Str(rows.iter().flat_map(|r| r.vars.iter().map(|v| v.3.params()[1].0.to_string())).collect()))
+        .with(columns::PARAM2, each(&|r, i| r.vars[i].3.params()[1].1))
 }
 
 /// The LRFR rating of every row's girder with the row's IM as the rating IM; the capacity from
@@ -303,21 +346,21 @@ fn ratings(p: &Params, rows: &[Row]) -> Table {
     let rows_only: Vec<&Row> = rated.iter().map(|x| x.0).collect();
     let col = |g: &dyn Fn(&(&Row, f64, &'static str, ::rating::Rating)) -> f64| Column::F64(rated.iter().map(g).collect());
     Table::new()
-        .with("bridge", Column::I64(rows_only.iter().map(|r| r.bridge as i64).collect()))
-        .with("load_case", Column::I64(rows_only.iter().map(|r| r.load_case as i64).collect()))
-        .with("road_class", Column::Str(rows_only.iter().map(|r| r.class.name().to_string()).collect()))
-        .with("rating_im", Column::Str(rows_only.iter().map(|r| r.kind.name().to_string()).collect()))
-        .with("share", Column::Str(rows_only.iter().map(|r| r.share.name().to_string()).collect()))
-        .with("girder", Column::I64(rows_only.iter().map(|r| r.loads.girder as i64).collect()))
-        .with("im", Column::F64(rows_only.iter().map(|r| r.im_design).collect()))
-        .with("capacity_from", Column::Str(rated.iter().map(|x| x.2.to_string()).collect()))
-        .with("rn_knm", col(&|x| x.1))
-        .with("capacity_knm", col(&|x| x.3.capacity))
-        .with("dc_knm", Column::F64(rows_only.iter().map(|r| r.loads.dead.dc()).collect()))
-        .with("dw_knm", Column::F64(rows_only.iter().map(|r| r.loads.dead.dw).collect()))
-        .with("ll_im_knm", Column::F64(rows_only.iter().map(|r| r.loads.ll_im(r.im_design)).collect()))
-        .with("rf_inventory", col(&|x| x.3.inventory))
-        .with("rf_operating", col(&|x| x.3.operating))
+        .with(columns::BRIDGE, Column::I64(rows_only.iter().map(|r| r.bridge as i64).collect()))
+        .with(columns::LOAD_CASE, Column::I64(rows_only.iter().map(|r| r.load_case as i64).collect()))
+        .with(columns::ROAD_CLASS, Column::Str(rows_only.iter().map(|r| r.class.name().to_string()).collect()))
+        .with(columns::RATING_IM, Column::Str(rows_only.iter().map(|r| r.kind.name().to_string()).collect()))
+        .with(columns::SHARE, Column::Str(rows_only.iter().map(|r| r.share.name().to_string()).collect()))
+        .with(columns::GIRDER, Column::I64(rows_only.iter().map(|r| r.loads.girder as i64).collect()))
+        .with(columns::IM, Column::F64(rows_only.iter().map(|r| r.im_design).collect()))
+        .with(columns::CAPACITY_FROM, Column::Str(rated.iter().map(|x| x.2.to_string()).collect()))
+        .with(columns::RN_KNM, col(&|x| x.1))
+        .with(columns::CAPACITY_KNM, col(&|x| x.3.capacity))
+        .with(columns::DC_KNM, Column::F64(rows_only.iter().map(|r| r.loads.dead.dc()).collect()))
+        .with(columns::DW_KNM, Column::F64(rows_only.iter().map(|r| r.loads.dead.dw).collect()))
+        .with(columns::LL_IM_KNM, Column::F64(rows_only.iter().map(|r| r.loads.ll_im(r.im_design)).collect()))
+        .with(columns::RF_INVENTORY, col(&|x| x.3.inventory))
+        .with(columns::RF_OPERATING, col(&|x| x.3.operating))
 }
 
 #[cfg(test)]

@@ -7,13 +7,15 @@ use ::engine::{StageError, Table};
 use ::plan::Plan;
 use ::road::RoadClass;
 
+use crate::reliability::columns as rel;
+
 /// The rows of `t` with these key values.
 fn rows<'a>(t: &'a Table, lc: i64, kind: &'a str, share: &'a str, class: &'a str) -> Result<Vec<usize>, StageError> {
     let (l, k, s, c) = (
-        t.i64s("load_case")?,
-        t.strs(if t.column("design_im").is_ok() { "design_im" } else { "rating_im" })?,
-        t.strs("share")?,
-        t.strs("road_class")?,
+        t.i64s(rel::LOAD_CASE)?,
+        t.strs(if t.column(rel::DESIGN_IM).is_ok() { rel::DESIGN_IM } else { rel::RATING_IM })?,
+        t.strs(rel::SHARE)?,
+        t.strs(rel::ROAD_CLASS)?,
     );
     Ok((0..t.height()).filter(|&i| l[i] == lc && k[i] == kind && s[i] == share && c[i] == class).collect())
 }
@@ -26,8 +28,14 @@ const KINDS: [(&str, &str); 3] = [("aashto-lrfd", "AASHTO LRFD 0.33"), ("aashto-
 
 /// Which rows break "beta grows with the design IM" (per bridge, load case, class and share).
 pub fn monotone_breaks(rel: &Table) -> Result<(usize, usize), StageError> {
-    let (b, l, c, s, im, beta) =
-        (rel.i64s("bridge")?, rel.i64s("load_case")?, rel.strs("road_class")?, rel.strs("share")?, rel.f64s("im_design")?, rel.f64s("beta_mc")?);
+    let (b, l, c, s, im, beta) = (
+        rel.i64s(rel::BRIDGE)?,
+        rel.i64s(rel::LOAD_CASE)?,
+        rel.strs(rel::ROAD_CLASS)?,
+        rel.strs(rel::SHARE)?,
+        rel.f64s(rel::IM_DESIGN)?,
+        rel.f64s(rel::BETA_MC)?,
+    );
     let mut groups: std::collections::BTreeMap<(i64, i64, &str, &str), Vec<(f64, f64)>> = Default::default();
     for i in 0..rel.height() {
         groups.entry((b[i], l[i], c[i].as_str(), s[i].as_str())).or_default().push((im[i], beta[i]));
@@ -47,8 +55,8 @@ pub fn section(plan: &Plan, rel: &Table, rating: &Table) -> Result<String, Stage
     let r = &plan.reliability;
     let classes: Vec<RoadClass> = plan.design.road_classes.iter().copied().filter(|c| *c != RoadClass::Smooth).collect();
     let (beta, lo, hi, fb, sb) =
-        (rel.f64s("beta_mc")?, rel.f64s("beta_mc_lo")?, rel.f64s("beta_mc_hi")?, rel.f64s("beta_form")?, rel.f64s("beta_sorm")?);
-    let (fin, sin, err) = (rel.bools("form_within_mc")?, rel.bools("sorm_within_mc")?, rel.strs("form_error")?);
+        (rel.f64s(rel::BETA_MC)?, rel.f64s(rel::BETA_MC_LO)?, rel.f64s(rel::BETA_MC_HI)?, rel.f64s(rel::BETA_FORM)?, rel.f64s(rel::BETA_SORM)?);
+    let (fin, sin, err) = (rel.bools(rel::FORM_WITHIN_MC)?, rel.bools(rel::SORM_WITHIN_MC)?, rel.strs(rel::FORM_ERROR)?);
     let n = rel.height();
     let _ = writeln!(w, "\n## The paper's future work: the reliability index of the proposed IM, and the load rating\n");
     let _ = writeln!(w, "Stage `reliability` (`results/reliability.parquet`, every variable of every row in `results/reliability_inputs.parquet`, the rating in `results/rating.parquet`, [figure](../figures/reliability.png)). For each main bridge, load case, class and design IM, the governing girder's flexure at mid-span is designed to exactly meet AASHTO LRFD Strength I, phi Rn = 1.25 DC + 1.50 DW + 1.75 (LL + IM_design) (phi = {}), with LL the HL-93 load shared out by the finite-element influence fields (or by AASHTO's distribution factors, rows `share = aashto`); then g = R - DC1 - DC2 - DW - LL (1 + IM), with IM this study's Extreme-I fit of the load case and class (Table 5's grouping) and the other variables the LRFD calibration's (docs/PARAMETERS.md). Beta below is the importance-sampling Monte Carlo estimate ({} draws per row around the FORM design point; its {:.0} % interval in the table), the reference FORM is checked against.\n", r.resistance_factor, r.monte_carlo_samples, r.monte_carlo_level * 100.0);
@@ -104,7 +112,7 @@ pub fn section(plan: &Plan, rel: &Table, rating: &Table) -> Result<String, Stage
     let (h0, h1) = range(&half);
     let failed = (0..n).filter(|&i| !err[i].is_empty()).count();
     let _ = writeln!(w, "**FORM against Monte Carlo, every row ({n}).** FORM's beta lies inside the Monte Carlo interval on {} rows; FORM - MC ranges over [{df0:.3}, {df1:.3}] while the interval's half-width is {h0:.3} - {h1:.3}. FORM is not exact here, and the Monte Carlo interval is narrow enough to show it: the limit state curves (principal curvatures at the design point down to {:.3}, from the product LL (1 + IM) with the Gumbel tail of IM), so the failure domain is larger than FORM's half-space and FORM overstates beta. SORM (Breitung with Hohenbichler-Rackwitz's correction) closes most of the gap: SORM - MC over [{ds0:.3}, {ds1:.3}], inside the interval on {} rows. {}\n",
-        fin.iter().filter(|x| **x).count(), rel.f64s("curvature_min")?.iter().copied().fold(f64::INFINITY, f64::min), sin.iter().filter(|x| **x).count(),
+        fin.iter().filter(|x| **x).count(), rel.f64s(rel::CURVATURE_MIN)?.iter().copied().fold(f64::INFINITY, f64::min), sin.iter().filter(|x| **x).count(),
         if failed == 0 { "FORM converged on every row.".to_string() } else { format!("FORM did not converge on {failed} rows (their `form_error`; no FORM beta is printed for them).") });
     let (breaks, groups) = monotone_breaks(rel)?;
     let _ = writeln!(
@@ -113,7 +121,7 @@ pub fn section(plan: &Plan, rel: &Table, rating: &Table) -> Result<String, Stage
         if breaks == 0 { "no exception".to_string() } else { format!("{breaks} exceptions") }
     );
     // Load rating.
-    let (inv, op) = (rating.f64s("rf_inventory")?, rating.f64s("rf_operating")?);
+    let (inv, op) = (rating.f64s(rel::RF_INVENTORY)?, rating.f64s(rel::RF_OPERATING)?);
     let _ = writeln!(w, "**Load rating (LRFR, HL-93), finite-element share.** The capacity of each governing girder is the one designed with `rating.designed_with = {}` (no bridge of this run gives `moment_capacity_knm`); inventory rating factor over the main bridges (min - max), operating in brackets:\n", plan.rating.designed_with.name());
     let _ = writeln!(w, "| load case | rated with | {} |", classes.iter().map(|c| c.name().replace('_', " ")).collect::<Vec<_>>().join(" | "));
     let _ = writeln!(w, "|---|---|{}", "---|".repeat(classes.len()));
@@ -130,7 +138,7 @@ pub fn section(plan: &Plan, rel: &Table, rating: &Table) -> Result<String, Stage
         }
     }
     // The two shares side by side.
-    let (sh, df, b, l) = (rel.strs("share")?, rel.f64s("distribution_factor")?, rel.i64s("bridge")?, rel.i64s("load_case")?);
+    let (sh, df, b, l) = (rel.strs(rel::SHARE)?, rel.f64s(rel::DISTRIBUTION_FACTOR)?, rel.i64s(rel::BRIDGE)?, rel.i64s(rel::LOAD_CASE)?);
     let mut pairs = Vec::new();
     for &id in &plan.design.main_bridges {
         for &lc in &plan.design.load_cases {
