@@ -14,6 +14,9 @@ use repro::engine::Store;
 
 /// configs/reduced.toml: 2 bridges, 2 load cases, 2 speeds, 2 classes, 3 replicates.
 const CASES: usize = 48;
+/// The coupled stage's batch: the crossings of one bridge, load case and speed (2 classes x 3
+/// replicates); shards take whole batches.
+const BATCH: usize = 6;
 
 /// Its text, with `base` made absolute (the tests write it into a temporary directory).
 fn reduced() -> String {
@@ -58,23 +61,28 @@ fn published(root: &Path) -> Vec<(String, Vec<u8>)> {
 fn shards_fill_the_cache_and_a_plain_run_only_assembles_the_same_bytes() {
     let d = Dir::new(&reduced());
     let mut computed = 0;
+    let mut counts = Vec::new();
     for k in 1..=3 {
         let o = d.run(&["--jobs", "2", "run", "all", "--shard", &format!("{k}/3")]);
         assert_eq!(o.code(), 0, "{}", o.all());
         let (c, cached, mine, all) = shard_counts(&o);
-        assert_eq!((cached, mine, all), (0, CASES / 3, CASES), "shard {k}: {}", o.all());
+        assert_eq!((cached, all), (0, CASES), "shard {k}: {}", o.all());
+        // Whole batches: 8 batches of 6 over 3 shards, LPT: 18, 18, 12.
+        assert_eq!(mine % BATCH, 0, "shard {k} split a batch: {}", o.all());
         assert_eq!(c, mine);
         computed += c;
+        counts.push(mine);
         for downstream in ["impact", "distribution", "confidence", "figures", "report"] {
             assert!(o.stdout().lines().any(|l| l.starts_with(&format!("{downstream:<13} waiting for "))), "{}", o.all());
         }
     }
     assert_eq!(computed, CASES, "every case computed exactly once over the shards");
+    assert!(counts.iter().max().unwrap() - counts.iter().min().unwrap() <= BATCH, "balanced within one batch: {counts:?}");
     assert!(!d.path().join("results").exists(), "a shard publishes nothing");
     assert!(!d.path().join("cache/stages/coupled").exists(), "no stage entry for a partial stage");
     // A shard run again finds its cases cached.
     let o = d.run(&["run", "coupled", "--shard", "2/3"]);
-    assert_eq!(shard_counts(&o), (0, CASES / 3, CASES / 3, CASES), "{}", o.all());
+    assert_eq!(shard_counts(&o), (0, counts[1], counts[1], CASES), "{}", o.all());
 
     let o = d.run(&["status"]);
     assert_eq!(o.code(), 0, "{}", o.all());
@@ -113,7 +121,8 @@ fn shard_membership_does_not_depend_on_the_thread_count() {
     assert_eq!(a.run(&["--jobs", "1", "run", "coupled", "--shard", "2/5"]).code(), 0);
     assert_eq!(b.run(&["--jobs", "2", "run", "coupled", "--shard", "2/5"]).code(), 0);
     let (ka, kb) = (case_files(&a), case_files(&b));
-    assert!(ka.len() == CASES / 5 || ka.len() == CASES / 5 + 1, "{}", ka.len());
+    // 8 whole batches of 6 over 5 shards: 12 or 6 crossings each.
+    assert!(ka.len() % BATCH == 0 && (BATCH..=2 * BATCH).contains(&ka.len()), "{}", ka.len());
     assert_eq!(ka, kb);
 }
 

@@ -2,16 +2,32 @@
 
 use crate::engine::{Report, State, Store};
 
+/// A count as a person reads it: in full below a million, else to three digits (6.71e7).
+fn count(n: u64) -> String {
+    if n < 1_000_000 {
+        n.to_string()
+    } else {
+        format!("{:.2e}", n as f64)
+    }
+}
+
 fn line(r: &Report) -> String {
     match &r.state {
         State::Fresh => "fresh".into(),
-        State::Computed { wall_s, cases_computed, cases_cached } => {
+        State::Computed { wall_s, cases_computed, cases_cached, thread_s, work } => {
             let cases = cases_computed + cases_cached;
-            if cases > 0 {
-                format!("computed in {wall_s:.2} s ({cases_computed} of {cases} cases computed, {cases_cached} cached)")
-            } else {
-                format!("computed in {wall_s:.2} s")
+            let mut s = format!("computed in {wall_s:.2} s");
+            if let Some(t) = thread_s {
+                s += &format!(", thread {t:.2} s");
             }
+            let counted: Vec<String> = work.iter().map(|(what, n)| format!("{} {what}", count(*n))).collect();
+            if !counted.is_empty() {
+                s += &format!(" ({})", counted.join(", "));
+            }
+            if cases > 0 {
+                s += &format!(" ({cases_computed} of {cases} cases computed, {cases_cached} cached)");
+            }
+            s
         }
         State::Stale { reasons } => {
             let first = reasons.first().map(|d| d.to_string()).unwrap_or_default();

@@ -104,6 +104,11 @@ pub enum State {
         wall_s: f64,
         cases_computed: usize,
         cases_cached: usize,
+        /// The process's CPU time over the stage (every thread's), where the platform says
+        /// (Linux: /proc/self/stat).
+        thread_s: Option<f64>,
+        /// What the stage counted of its work ([`super::Ctx::count`]): crossings, steps, draws.
+        work: Vec<(&'static str, u64)>,
     },
     /// Inspect mode: it would run; the reasons, or none when it never ran.
     Stale {
@@ -279,6 +284,7 @@ impl<P: Sync> Walk<'_, P> {
         }
 
         let t0 = Instant::now();
+        let cpu0 = cpu_s();
         let scope = if let Mode::Shard(s) = mode { Scope::Shard(s) } else { Scope::All };
         let ctx = self.ctx(stage, &pre, &inputs, scope);
         let declared = |outs: Vec<super::stage::Output>| {
@@ -298,6 +304,8 @@ impl<P: Sync> Walk<'_, P> {
                     wall_s,
                     cases_computed: ctx.computed.load(Ordering::Relaxed),
                     cases_cached: ctx.cached.load(Ordering::Relaxed),
+                    thread_s: cpu_s().zip(cpu0).map(|(b, a)| b - a),
+                    work: ctx.work.lock().map(|w| w.iter().map(|(k, v)| (*k, *v)).collect()).unwrap_or_default(),
                 };
             }
             Err(StageError::Stopped) if matches!(scope, Scope::Shard(_)) => {
@@ -326,6 +334,7 @@ impl<P: Sync> Walk<'_, P> {
             store: self.store,
             progress: self.progress,
             case_keys: Mutex::new(Vec::new()),
+            work: Mutex::new(BTreeMap::new()),
             computed: AtomicUsize::new(0),
             cached: AtomicUsize::new(0),
             scope,
@@ -368,4 +377,15 @@ impl<P: Sync> Walk<'_, P> {
         self.store.put_ref(pre)?;
         Ok(arts)
     }
+}
+
+/// The process's CPU time so far (user and system, every thread), in seconds: Linux's
+/// /proc/self/stat counts it in USER_HZ (100 a second); None elsewhere.
+fn cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command's closing parenthesis: state is the 3rd, utime the 14th.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 / 100.0)
 }

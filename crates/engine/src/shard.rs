@@ -7,8 +7,10 @@
 //! cached, the same `modes` and `profiles`). When every shard is done, a plain `repro run all`
 //! finds every case cached and only assembles.
 //!
-//! The partition is by case key: the keys of all the stage's cases are sorted and the case of
-//! rank r (from 0) belongs to shard `r mod N + 1`. So it is deterministic, independent of the
+//! The partition is by case key, and by batch where a stage computes its cases in batches
+//! ([`Shard::select_batches`]: whole batches to shards, balanced within one batch): alone, the
+//! keys of all the stage's cases are sorted and the case of rank r (from 0) belongs to shard
+//! `r mod N + 1`. So it is deterministic, independent of the
 //! thread count and of the order cases are listed in, exactly balanced in count (shards differ by
 //! at most one case) and, since the keys are hashes, mixed across bridges, speeds and classes (so
 //! balanced in cost too, up to sampling). Every case belongs to exactly one shard: a case one shard
@@ -38,13 +40,39 @@ impl Shard {
         self.n
     }
 
-    /// Which of `keys` belong to this shard: by rank in sorted key order.
+    /// Which of `keys` belong to this shard, each case alone: by rank in sorted key order (the
+    /// case of rank r to shard `r mod N + 1`).
     pub fn select(&self, keys: &[String]) -> Vec<bool> {
-        let mut order: Vec<usize> = (0..keys.len()).collect();
-        order.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
-        let mut mine = vec![false; keys.len()];
-        for (rank, &i) in order.iter().enumerate() {
-            mine[i] = rank % self.n == self.k - 1;
+        let alone: Vec<u64> = (0..keys.len() as u64).collect();
+        self.select_batches(keys, &alone, 1)
+    }
+
+    /// Which of `keys` belong to this shard when the cases of one `batch[i]` are computed
+    /// together, at most `max` at a time: whole batches go to shards. A group's cases are taken
+    /// in key order and cut into batches of `max`; the batches, largest first and then by their
+    /// first key, go each to the shard with the fewest cases so far (the lowest-numbered of
+    /// equals). So the partition depends on the keys and the groups alone (not on the order of
+    /// the cases, nor the thread count), every batch stays whole, and the shards' case counts
+    /// differ by at most one batch. With every case its own batch it is [`Shard::select`]'s.
+    pub fn select_batches(&self, keys: &[String], batch: &[u64], max: usize) -> Vec<bool> {
+        assert_eq!(keys.len(), batch.len(), "one batch id per case");
+        let mut groups: std::collections::BTreeMap<u64, Vec<usize>> = std::collections::BTreeMap::new();
+        for (i, &b) in batch.iter().enumerate() {
+            groups.entry(b).or_default().push(i);
+        }
+        let mut chunks: Vec<Vec<usize>> = Vec::new();
+        for g in groups.values_mut() {
+            g.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+            chunks.extend(g.chunks(max.max(1)).map(<[usize]>::to_vec));
+        }
+        chunks.sort_by(|a, b| b.len().cmp(&a.len()).then_with(|| keys[a[0]].cmp(&keys[b[0]])));
+        let (mut load, mut mine) = (vec![0usize; self.n], vec![false; keys.len()]);
+        for c in &chunks {
+            let to = (0..self.n).min_by_key(|&s| (load[s], s)).expect("n >= 1");
+            load[to] += c.len();
+            if to == self.k - 1 {
+                c.iter().for_each(|&i| mine[i] = true);
+            }
         }
         mine
     }
@@ -102,9 +130,52 @@ pub struct CaseCount {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BTreeSet;
 
     fn keys(n: usize) -> Vec<String> {
         (0..n).map(|i| crate::key::content_hash(format!("case {i}").as_bytes())).collect()
+    }
+
+    #[test]
+    fn shards_keep_every_batch_whole_and_balance_within_one_batch() {
+        // 7 groups of 37..340 cases, cut into batches of at most 100.
+        let mut keys = Vec::new();
+        let mut batch = Vec::new();
+        for (g, n) in [37usize, 100, 140, 210, 340, 55, 99].iter().enumerate() {
+            for i in 0..*n {
+                keys.push(format!("{:016x}", (g as u64 * 1_000_003 + i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)));
+                batch.push(g as u64);
+            }
+        }
+        for n in [1usize, 2, 3, 4] {
+            let sel: Vec<Vec<bool>> = (1..=n).map(|k| Shard::new(k, n).unwrap().select_batches(&keys, &batch, 100)).collect();
+            // Every case in exactly one shard.
+            for i in 0..keys.len() {
+                assert_eq!(sel.iter().filter(|s| s[i]).count(), 1, "n = {n}, case {i}");
+            }
+            // Every batch (a group's cases in key order, cut by 100) whole in one shard.
+            for g in 0..7u64 {
+                let mut members: Vec<usize> = (0..keys.len()).filter(|&i| batch[i] == g).collect();
+                members.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+                for chunk in members.chunks(100) {
+                    let owners: Vec<usize> = (0..n).filter(|&s| sel[s][chunk[0]]).collect();
+                    assert!(chunk.iter().all(|&i| sel[owners[0]][i]), "n = {n}: a batch of group {g} split");
+                }
+            }
+            // Balanced within one batch.
+            let counts: Vec<usize> = sel.iter().map(|s| s.iter().filter(|m| **m).count()).collect();
+            let (lo, hi) = (counts.iter().min().unwrap(), counts.iter().max().unwrap());
+            assert!(hi - lo <= 100, "n = {n}: {counts:?}");
+            // Not the order of the cases: reversed, the same cases per shard.
+            let rk: Vec<String> = keys.iter().rev().cloned().collect();
+            let rb: Vec<u64> = batch.iter().rev().copied().collect();
+            for k in 1..=n {
+                let r = Shard::new(k, n).unwrap().select_batches(&rk, &rb, 100);
+                let a: BTreeSet<&String> = keys.iter().zip(&sel[k - 1]).filter(|x| *x.1).map(|x| x.0).collect();
+                let b: BTreeSet<&String> = rk.iter().zip(&r).filter(|x| *x.1).map(|x| x.0).collect();
+                assert_eq!(a, b);
+            }
+        }
     }
 
     #[test]

@@ -247,6 +247,8 @@ pub struct Ctx<'a> {
     pub(crate) store: &'a Store,
     pub(crate) progress: bool,
     pub(crate) case_keys: Mutex<Vec<String>>,
+    /// What the stage counted of its work, by name.
+    pub(crate) work: Mutex<BTreeMap<&'static str, u64>>,
     pub(crate) computed: AtomicUsize,
     pub(crate) cached: AtomicUsize,
     /// Which cases to compute; a shard or a census stops the stage after them.
@@ -280,6 +282,14 @@ impl Ctx<'_> {
     pub fn read_of(&self, handle: Handle, id: &str) -> Result<Table, StageError> {
         debug_assert!(handle.family, "{}/{} is one output, not a family", handle.stage, handle.name);
         self.table(handle.stage, &format!("{}{id}", handle.name))
+    }
+
+    /// Counts `n` units of the stage's work (`crossings`, `steps`, `draws`), shown after it
+    /// computes beside its wall and thread time.
+    pub fn count(&self, what: &'static str, n: u64) {
+        if let Ok(mut w) = self.work.lock() {
+            *w.entry(what).or_insert(0) += n;
+        }
     }
 
     /// The running stage's code fingerprint (its package's closure), for a provenance record.
@@ -339,7 +349,7 @@ impl Ctx<'_> {
             })
             .collect();
         let mine = match self.scope {
-            Scope::Shard(s) => s.select(&keys),
+            Scope::Shard(s) => s.select_batches(&keys, batch, max_batch),
             Scope::All | Scope::Census => vec![true; keys.len()],
         };
         self.tally.total.fetch_add(keys.len(), Ordering::Relaxed);

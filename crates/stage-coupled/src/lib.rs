@@ -265,6 +265,9 @@ impl Stage for Coupled {
         })?;
         // Where the time went, for users choosing a design.
         let work = work.into_inner().expect("work tally");
+        ctx.count("crossings", work.crossings as u64);
+        ctx.count("steps before the bridge", work.approach_steps);
+        ctx.count("steps on the bridge", work.bridge_steps);
         if work.crossings > 0 {
             let wall = clock.elapsed().as_secs_f64();
             eprintln!("coupled: {}; {:.0} crossings/s", work.summary(), work.crossings as f64 / wall);

@@ -616,6 +616,7 @@ impl Stage for Figures {
         let rel = ctx.read(RELIABILITY)?;
         let target = rel.f64s(rel::TARGET_BETA)?.first().copied().unwrap_or(f64::NAN);
         put("reliability", fig_reliability(plan, &rel, target)?)?;
+        ctx.count("figures", out.len() as u64 / 2);
         Ok(out)
     }
 }

@@ -139,8 +139,9 @@ impl Stage for Modes {
     const DEPS: &'static [&'static str] = &[];
     const WRITES: &'static [Handle] = &[MODES, F1, DECK, GIRDERS, SPECTRUM];
 
-    fn run(&self, plan: &Params, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
+    fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let (solved, scale) = compute(plan)?;
+        ctx.count("bridges", solved.len() as u64);
         let mut outs = vec![
             Output::of(MODES, &modes_table(&solved, &scale), Some("modes.parquet"))?,
             Output::of(F1, &f1_table(&plan.bridges, &solved, &scale), Some("modes_f1.parquet"))?,

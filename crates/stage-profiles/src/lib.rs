@@ -61,8 +61,9 @@ impl Stage for Profiles {
     const DEPS: &'static [&'static str] = &[];
     const WRITES: &'static [Handle] = &[SPECS, SAMPLE, STATS, ROAD];
 
-    fn run(&self, plan: &Params, _ctx: &Ctx) -> Result<Vec<Output>, StageError> {
+    fn run(&self, plan: &Params, ctx: &Ctx) -> Result<Vec<Output>, StageError> {
         let cases = cells(&plan.design);
+        ctx.count("profiles", cases.len() as u64);
         if cases.is_empty() {
             return Err(StageError::failed("the design has no crossings"));
         }

@@ -110,6 +110,7 @@ impl Stage for Impact {
         // Impact factors at the governing girder, Eq. (8): IM = (R_d - R_s) / R_s.
         let rows: Vec<usize> = (0..t.height()).filter(|&i| governing[&(bridge[i], lc[i])].0 == girder[i]).collect();
         let im: Vec<f64> = rows.iter().map(|&i| (rd[i] - rs[i]) / rs[i]).collect();
+        ctx.count("impact factors", im.len() as u64);
         let pick_i = |v: &[i64]| Column::I64(rows.iter().map(|&i| v[i]).collect());
         let pick_f = |v: &[f64]| Column::F64(rows.iter().map(|&i| v[i]).collect());
         let im_t = Table::new()

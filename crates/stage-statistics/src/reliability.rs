@@ -240,6 +240,8 @@ impl Stage for Reliability {
             })
             .collect();
         let rows: Vec<Row> = rows.into_iter().collect::<Result<_, _>>().map_err(StageError::failed)?;
+        ctx.count("rows", rows.len() as u64);
+        ctx.count("draws", rows.iter().map(|r| r.mc.samples as u64).sum());
         Ok(vec![
             Output::of(RELIABILITY, &results(&rows, r.target_beta), Some("reliability.parquet"))?,
             Output::of(RELIABILITY_INPUTS, &inputs(&rows), Some("reliability_inputs.parquet"))?,

@@ -168,6 +168,7 @@ impl Stage for Tails {
             })
             .collect();
         let rows: Vec<Row> = out.into_iter().collect::<Result<_, _>>()?;
+        ctx.count("crossings", rows.len() as u64);
         Ok(vec![Output::of(TAILS, &table(&rows), None)?])
     }
 }

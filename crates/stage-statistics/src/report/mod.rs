@@ -93,6 +93,8 @@ impl Stage for Report {
         let boot = Bootstrapped::run(plan, &data, &STATISTICS);
         let tests = speed_tests(plan, &data.observed());
         let cs = checks::checks(plan, &t, &boot, &tests)?;
+        ctx.count("checks", cs.len() as u64);
+        ctx.count("resamples", boot.resamples as u64);
         let code = Provenance { code: ctx.code_hash().to_string(), compiler: ctx.compiler().to_string() };
         let mut md = markdown::markdown(plan, &cs, &t, &boot, &code);
         md += &crate::reliability_report::section(plan, &t.reliability, &t.rating)?;
