@@ -117,13 +117,28 @@ impl Marginal {
         }
     }
 
-    fn log_params(&self) -> (f64, f64) {
+    pub(crate) fn log_params(&self) -> (f64, f64) {
         match *self {
             Marginal::LogNormal { mean, sd } => {
                 let s2 = (1.0 + (sd / mean).powi(2)).ln();
                 (mean.ln() - s2 / 2.0, s2.sqrt())
             }
             _ => (f64::NAN, f64::NAN),
+        }
+    }
+
+    /// x(u) alone, as [`Marginal::from_standard`] gives it (the same bits), with what does not
+    /// depend on u computed once: the sampler's transform.
+    pub fn value_at(&self) -> impl Fn(f64) -> f64 {
+        let (mu, s) = self.log_params();
+        let m = *self;
+        move |z| match m {
+            Marginal::Normal { mean, sd } => mean + sd * z,
+            Marginal::LogNormal { .. } => (mu + s * z).exp(),
+            Marginal::ExtremeI { u, beta } => {
+                let nlp = if z > 0.0 { -(-phi(-z)).ln_1p() } else { -phi(z).ln() };
+                u - beta * nlp.ln()
+            }
         }
     }
 

@@ -36,6 +36,7 @@ fn normals(rng: &mut impl Rng) -> (f64, f64) {
 /// `samples` draws around `centre` (standard normal space), interval at `level` in (0, 1).
 pub fn monte_carlo(vars: &[Marginal], ls: &impl LimitState, centre: &[f64], samples: usize, level: f64, rng: &mut impl Rng) -> MonteCarlo {
     let n = vars.len();
+    let value: Vec<_> = vars.iter().map(Marginal::value_at).collect();
     let (mut z, mut x) = (vec![0.0; n], vec![0.0; n]);
     let (mut s1, mut s2) = (0.0, 0.0);
     for _ in 0..samples {
@@ -51,7 +52,7 @@ pub fn monte_carlo(vars: &[Marginal], ls: &impl LimitState, centre: &[f64], samp
             let u = centre[i] + z[i];
             zz += z[i] * z[i];
             uu += u * u;
-            x[i] = vars[i].from_standard(u).0;
+            x[i] = value[i](u);
         }
         if ls.g(&x) <= 0.0 {
             let w = (0.5 * (zz - uu)).exp();
