@@ -305,22 +305,7 @@ pub fn history_table(h: &History) -> Table {
     t
 }
 
-/// How many crossings are integrated together at most: enough to share the mode shapes and
-/// to fill the vector units, few enough that the lanes' state stays in the core's cache.
-pub const LANES: usize = 100;
-
-/// The batch of each cell: the cells of one bridge, load case and speed share everything but
-/// their roads.
-pub fn batches(cells: &[Cell]) -> Vec<u64> {
-    let mut ids: BTreeMap<(u32, u8, u64), u64> = BTreeMap::new();
-    cells
-        .iter()
-        .map(|c| {
-            let n = ids.len() as u64;
-            *ids.entry((c.bridge, c.load_case, c.speed_kmh.to_bits())).or_insert(n)
-        })
-        .collect()
-}
+pub use study::{batches, LANES};
 
 /// The crossings of cell `c`'s bridge, load case and speed on each of `profiles`, computed
 /// together.

@@ -248,19 +248,31 @@ impl Stage for Response {
             }
         }
         let specs: Vec<CaseSpec> = cells.iter().map(|c| CaseSpec::new(c.id(), &CaseKey { case: c.id(), params: p })).collect::<Result<_, _>>()?;
-        let results: Vec<CaseResult> = ctx.cases(&specs, |i| {
-            let c = &cells[i];
+        // The crossings of one bridge, load case and speed differ only in their roads: they are
+        // computed together, study::LANES at a time, as the coupled stage computes them (each
+        // gives the bits it gives alone).
+        let batch = study::batches(&cells);
+        let results: Vec<CaseResult> = ctx.case_batches(&specs, &batch, study::LANES, |ix| {
+            let c = &cells[ix[0]];
             let pr = &prepared[&c.bridge];
-            let mb = &pr.by_lc.iter().find(|(lc, _)| *lc == c.load_case).ok_or_else(|| StageError::failed("load case not prepared"))?.1;
-            let profile = study::profile_of(&study::spec_of(&p.road, c, mb.span_m, p.seed), p.seed, &c.id());
-            let r = study::crossing::run(&p.settings, mb, &truck, &p.settings.lanes(c.load_case), &profile, c.speed_kmh / 3.6, false)
-                .map_err(StageError::failed)?;
-            let (mut rd, mut rs) = (vec![f64::NEG_INFINITY; pr.girders], vec![f64::NEG_INFINITY; pr.girders]);
-            for (k, &g) in pr.girder.iter().enumerate() {
-                rd[g] = rd[g].max(r.rd_m[k]);
-                rs[g] = rs[g].max(r.rs_m[k]);
-            }
-            Ok(CaseResult { rd, rs })
+            let Some((_, mb)) = pr.by_lc.iter().find(|(lc, _)| *lc == c.load_case) else {
+                return ix.iter().map(|_| Err(StageError::failed("load case not prepared"))).collect();
+            };
+            let roads: Vec<_> =
+                ix.iter().map(|&i| study::profile_of(&study::spec_of(&p.road, &cells[i], mb.span_m, p.seed), p.seed, &cells[i].id())).collect();
+            let refs: Vec<_> = roads.iter().collect();
+            let (rs, _) = study::crossing::run_batch(&p.settings, mb, &truck, &p.settings.lanes(c.load_case), &refs, c.speed_kmh / 3.6, false);
+            rs.into_iter()
+                .map(|r| {
+                    let r = r.map_err(StageError::failed)?;
+                    let (mut rd, mut rs) = (vec![f64::NEG_INFINITY; pr.girders], vec![f64::NEG_INFINITY; pr.girders]);
+                    for (k, &g) in pr.girder.iter().enumerate() {
+                        rd[g] = rd[g].max(r.rd_m[k]);
+                        rs[g] = rs[g].max(r.rs_m[k]);
+                    }
+                    Ok(CaseResult { rd, rs })
+                })
+                .collect()
         })?;
         let per_girder = |f: &dyn Fn(&CaseResult) -> &[f64]| results.iter().flat_map(|r| f(r).iter().copied()).collect::<Vec<f64>>();
         let table = study::columns::per_girder(&cells, &results.iter().map(|r| r.rd.len()).collect::<Vec<_>>())
