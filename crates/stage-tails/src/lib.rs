@@ -148,7 +148,8 @@ impl Stage for Tails {
                 let h = res.history.as_ref().ok_or_else(|| StageError::failed(format!("crossing {}: no history", cell.id())))?;
                 let split = split(bridge, &truck, &centres, h, gi, res.rd_m[gi], res.rs_m[gi])
                     .map_err(|e| StageError::failed(format!("crossing {}: {e}", cell.id())))?;
-                if (split.im - im[i]).abs() > 1e-9 {
+                // A NaN on either side fails too.
+                if !((split.im - im[i]).abs() <= 1e-9) {
                     return Err(StageError::failed(format!(
                         "crossing {}: rerun IM {} differs from impact_factors.parquet's {}: the cache and this code disagree",
                         cell.id(),
