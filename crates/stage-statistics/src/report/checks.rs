@@ -81,7 +81,7 @@ fn ratio(ours: f64, paper: f64) -> (f64, &'static str) {
 }
 
 /// The row of `t` whose columns hold these values, if any.
-fn find(t: &Table, keys: &[(&str, &str)]) -> Option<usize> {
+pub(super) fn row_of(t: &Table, keys: &[(&str, &str)]) -> Option<usize> {
     (0..t.height()).find(|&i| keys.iter().all(|(c, v)| t.column(c).map(|col| col.cell(i) == *v).unwrap_or(false)))
 }
 
@@ -220,7 +220,7 @@ fn tables_3_4(plan: &Plan, chi: &Table, boot: &Bootstrapped) -> Result<Vec<Check
                     (chi_columns::DISTRIBUTION, dist.clone()),
                     (chi_columns::ROAD_CLASS, c.name().to_string()),
                 ];
-                let Some(i) = find(chi, &at.iter().map(|(k, v)| (*k, v.as_str())).collect::<Vec<_>>()) else { continue };
+                let Some(i) = row_of(chi, &at.iter().map(|(k, v)| (*k, v.as_str())).collect::<Vec<_>>()) else { continue };
                 let ours = chi.f64s(chi_columns::CHI2)?[i];
                 let own = chi.f64s(chi_columns::THRESHOLD)?[i];
                 let paper = row[c.name()];
@@ -254,7 +254,7 @@ fn table_5(conf: &Table, boot: &Bootstrapped) -> Result<Vec<Check>, StageError> 
     let mut out = Vec::new();
     for (group, _, _, key) in TABLE5_GROUPS {
         for c in CLASS_COLUMNS {
-            let Some(i) = find(conf, &[(conf_columns::BRIDGES, group), (conf_columns::ROAD_CLASS, c.name())]) else { continue };
+            let Some(i) = row_of(conf, &[(conf_columns::BRIDGES, group), (conf_columns::ROAD_CLASS, c.name())]) else { continue };
             let ours = conf.f64s(conf_columns::CONFIDENCE)?[i];
             let paper = p.table5[key][c.name()];
             let name = format!("confidence of the proposed IM, bridges {group}, {}", c.name());
@@ -284,7 +284,7 @@ fn table_6(exc: &Table, boot: &Bootstrapped) -> Result<Vec<Check>, StageError> {
     let mut out = Vec::new();
     for (b, row) in [(6u32, &p.table6.bridge_6), (7, &p.table6.bridge_7)] {
         for c in CLASS_COLUMNS {
-            let Some(i) = find(exc, &[(BRIDGE, &b.to_string()), (LOAD_CASE, "1"), (ROAD_CLASS, c.name())]) else { continue };
+            let Some(i) = row_of(exc, &[(BRIDGE, &b.to_string()), (LOAD_CASE, "1"), (ROAD_CLASS, c.name())]) else { continue };
             let ours = exc.i64s(EXCEED)?[i] as f64;
             let n = exc.i64s(TOTAL)?[i] as f64;
             let paper = row[c.name()] as f64;

@@ -7,7 +7,7 @@ use ::plan::Plan;
 use ::road::RoadClass;
 use ::stats::Family;
 
-use super::checks::{f1_columns, TABLE5_GROUPS};
+use super::checks::{f1_columns, row_of, TABLE5_GROUPS};
 use super::inputs::Inputs;
 use crate::bootstrap::Bootstrapped;
 use crate::catalogue::FIGURES;
@@ -17,11 +17,6 @@ use crate::distribution::{columns as chi_columns, groups, label};
 use crate::paper::{published, CLASS_COLUMNS};
 use crate::sample::{spans, Bias, Key, Statistic};
 use ::engine::Table;
-
-/// The row of `t` whose columns hold these values, if any.
-fn row_of(t: &Table, keys: &[(&str, &str)]) -> Option<usize> {
-    (0..t.height()).find(|&i| keys.iter().all(|(c, v)| t.column(c).map(|col| col.cell(i) == *v).unwrap_or(false)))
-}
 
 /// ", verdict" of the check `id`, for a cell of the paper's tables ("" if none).
 fn verdict_of(cs: &[Check], id: &CheckId) -> String {
