@@ -56,10 +56,15 @@ impl Shard {
     /// differ by at most one batch. With every case its own batch it is [`Shard::select`]'s.
     pub fn select_batches(&self, keys: &[String], batch: &[u64], max: usize) -> Vec<bool> {
         assert_eq!(keys.len(), batch.len(), "one batch id per case");
-        // Every case, in key order, cut into batches as `Ctx::case_batches` cuts them.
-        let mut by_key: Vec<usize> = (0..keys.len()).collect();
-        by_key.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
-        let mut chunks = super::stage::batches_of(batch, &by_key, max);
+        let mut groups: std::collections::BTreeMap<u64, Vec<usize>> = std::collections::BTreeMap::new();
+        for (i, &b) in batch.iter().enumerate() {
+            groups.entry(b).or_default().push(i);
+        }
+        let mut chunks: Vec<Vec<usize>> = Vec::new();
+        for g in groups.values_mut() {
+            g.sort_by(|&a, &b| keys[a].cmp(&keys[b]));
+            chunks.extend(g.chunks(max.max(1)).map(<[usize]>::to_vec));
+        }
         chunks.sort_by(|a, b| b.len().cmp(&a.len()).then_with(|| keys[a[0]].cmp(&keys[b[0]])));
         let (mut load, mut mine) = (vec![0usize; self.n], vec![false; keys.len()]);
         for c in &chunks {
