@@ -33,7 +33,8 @@ fn workspace() -> BTreeMap<String, BTreeSet<String>> {
         .collect()
 }
 
-const PHYSICS: [&str; 10] = [
+/// The physics and the mathematics: no I/O, no stage, no engine.
+const PHYSICS: [&str; 11] = [
     "repro-bridge",
     "repro-road",
     "repro-vehicle",
@@ -44,6 +45,7 @@ const PHYSICS: [&str; 10] = [
     "repro-digits",
     "repro-reliability",
     "repro-rating",
+    "repro-gsa",
 ];
 
 /// Physics crates depend on physics crates only; the engine on none of the study; the
