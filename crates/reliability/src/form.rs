@@ -20,6 +20,16 @@ use super::Marginal;
 pub trait LimitState {
     fn g(&self, x: &[f64]) -> f64;
     fn gradient(&self, x: &[f64], out: &mut [f64]);
+    /// The variables in which g is monotone, so that P[g <= 0 | the others] has a closed form
+    /// ([`LimitState::conditional_pf`]); Monte Carlo then integrates over one of them exactly.
+    fn exact_variables(&self) -> &[usize] {
+        &[]
+    }
+    /// P[g <= 0 | x without x_k] for a k of [`LimitState::exact_variables`], x_k distributed as
+    /// `marginal` (x_k itself is to be ignored).
+    fn conditional_pf(&self, _k: usize, _x: &[f64], _marginal: &Marginal) -> f64 {
+        f64::NAN
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]

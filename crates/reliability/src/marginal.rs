@@ -162,7 +162,7 @@ impl Marginal {
         }
     }
 
-    /// F(x), the CDF (for tests and for the inputs table).
+    /// F(x), the CDF.
     pub fn cdf(&self, x: f64) -> f64 {
         match *self {
             Marginal::Normal { mean, sd } => phi((x - mean) / sd),
@@ -175,6 +175,22 @@ impl Marginal {
                 }
             }
             Marginal::ExtremeI { u, beta } => (-(-(x - u) / beta).exp()).exp(),
+        }
+    }
+
+    /// 1 - F(x), the survival function, accurate where F is near 1.
+    pub fn sf(&self, x: f64) -> f64 {
+        match *self {
+            Marginal::Normal { mean, sd } => phi(-(x - mean) / sd),
+            Marginal::LogNormal { .. } => {
+                let (mu, s) = self.log_params();
+                if x <= 0.0 {
+                    1.0
+                } else {
+                    phi(-(x.ln() - mu) / s)
+                }
+            }
+            Marginal::ExtremeI { u, beta } => -(-(-(x - u) / beta).exp()).exp_m1(),
         }
     }
 }
@@ -196,6 +212,9 @@ mod tests {
                 // F(x(z)) = Phi(z), in the tail through the complements.
                 let (f, p) = (m.cdf(x), phi(z));
                 assert!((f - p).abs() < 1e-12 || ((1.0 - f) / (1.0 - p) - 1.0).abs() < 1e-6, "{fam:?} {z}: {f} {p}");
+                // 1 - F(x(z)) = Phi(-z) relatively, far in the upper tail too.
+                let (q, pq) = (m.sf(x), phi(-z));
+                assert!((q / pq - 1.0).abs() < 1e-6 && (f + q - 1.0).abs() < 1e-12, "{fam:?} {z}: {q} {pq}");
                 // dx/du against a central difference.
                 let h = 1e-5;
                 let fd = (m.from_standard(z + h).0 - m.from_standard(z - h).0) / (2.0 * h);

@@ -131,6 +131,20 @@ impl LimitState for Flexure {
     fn gradient(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(&[1.0, -1.0, -1.0, -1.0, -(1.0 + x[5]), -x[4]]);
     }
+    /// g falls with IM (for LL > 0) and rises with R.
+    fn exact_variables(&self) -> &[usize] {
+        &[0, 5]
+    }
+    /// Given the others: R fails below the load effect S; IM fails above (R - DC - DW) / LL - 1.
+    fn conditional_pf(&self, k: usize, x: &[f64], m: &Marginal) -> f64 {
+        let dead = x[1] + x[2] + x[3];
+        match k {
+            0 => m.cdf(dead + x[4] * (1.0 + x[5])),
+            _ if x[4] > 0.0 => m.sf((x[0] - dead) / x[4] - 1.0),
+            _ if x[4] < 0.0 => m.cdf((x[0] - dead) / x[4] - 1.0),
+            _ => f64::from(u8::from(x[0] - dead <= 0.0)),
+        }
+    }
 }
 
 /// The design IM of a bridge of span `span_m` on class `class`.
