@@ -20,6 +20,11 @@ pub struct Args {
     /// default; 1 times them one by one). The sample is the same whatever the value.
     #[arg(long, default_value_t = crate::stage_coupled::LANES as u64, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     lanes: u64,
+    /// `coupled`: also time the sample cut into 1..=N shards as `repro run --shard K/N` cuts
+    /// the coupled stage (whole batches), each shard on its own, all threads: the per-shard
+    /// times and the makespan on N such machines.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=64))]
+    shards: Option<u64>,
 }
 
 /// `repro bench modes|coupled`.
@@ -27,7 +32,7 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let plan = env.plan()?;
     match a.what.as_str() {
         "modes" => modes_bench(&plan, a.repeat.max(1))?,
-        "coupled" => coupled_bench(&plan, a.repeat.max(1), a.lanes as usize)?,
+        "coupled" => coupled_bench(&plan, a.repeat.max(1), a.lanes as usize, a.shards.map(|n| n as usize))?,
         other => unreachable!("clap admits only the listed benches, not {other}"),
     }
     Ok(0)
@@ -101,7 +106,7 @@ pub fn modes_bench(plan: &Plan, repeat: usize) -> anyhow::Result<()> {
 /// so crossings per second and the cost per step compare with a sample of one replicate per
 /// cell (what this bench timed before the lanes). The crossings are built as the coupled stage
 /// builds them (the study layer), from the same tables.
-pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize) -> anyhow::Result<()> {
+pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize, shards: Option<usize>) -> anyhow::Result<()> {
     use rayon::prelude::*;
     let mp = modes_params(plan);
     let (solved, scale) = modes::compute(&mp).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -142,24 +147,27 @@ pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize) -> anyhow::Result
     // Batched as the coupled stage batches them: the cells of one bridge, load case and speed.
     let all_ix: Vec<usize> = (0..sample.len()).collect();
     let chunks = crate::engine::batches_of(&coupled::batches(&sample), &all_ix, lanes);
-    let mut times = Vec::new();
-    let mut work = crate::coupled::Work::default();
-    for _ in 0..repeat {
-        let (t, r) = timed(|| {
-            chunks
-                .par_iter()
-                .map(|ix| {
-                    let c = &sample[ix[0]];
-                    let roads: Vec<_> = ix.iter().map(|&i| profiles[i].clone()).collect();
-                    let (rs, w) = coupled::run_cases(&settings, &bridges[&(c.bridge, c.load_case)], &truck, c, &roads);
-                    rs.into_iter().collect::<Result<Vec<_>, _>>().map(|_| w)
-                })
-                .collect::<Result<Vec<_>, _>>()
-        });
-        work = crate::coupled::Work::default();
+    let run = |chunks: &[Vec<usize>]| -> anyhow::Result<crate::coupled::Work> {
+        let r = chunks
+            .par_iter()
+            .map(|ix| {
+                let c = &sample[ix[0]];
+                let roads: Vec<_> = ix.iter().map(|&i| profiles[i].clone()).collect();
+                let (rs, w) = coupled::run_cases(&settings, &bridges[&(c.bridge, c.load_case)], &truck, c, &roads);
+                rs.into_iter().collect::<Result<Vec<_>, _>>().map(|_| w)
+            })
+            .collect::<Result<Vec<_>, _>>();
+        let mut work = crate::coupled::Work::default();
         for w in r.map_err(|e| anyhow::anyhow!("{e}"))? {
             work.add(&w);
         }
+        Ok(work)
+    };
+    let mut times = Vec::new();
+    let mut work = crate::coupled::Work::default();
+    for _ in 0..repeat {
+        let (t, w) = timed(|| run(&chunks));
+        work = w?;
         times.push(t);
     }
     let t = median(times);
@@ -179,5 +187,53 @@ pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize) -> anyhow::Result
     );
     println!("  last run: {}", work.summary());
     println!("  the whole design ({} crossings, {:.2e} steps): about {:.1} s of crossings cold", all.len(), all_steps, t * all_steps / steps);
+    if let Some(n) = shards {
+        shard_bench(&sample, &chunks, lanes, n, repeat, |c: &[Vec<usize>]| run(c).map(|_| ()))?;
+    }
+    Ok(())
+}
+
+/// The sample cut by `repro run --shard K/N`'s rule ([`crate::engine::Shard::select_batches`]:
+/// whole batches, the shards' crossings within one batch of each other), for N = 1..=`n`; the
+/// rule ranks by case id here, by cache key in the stage, so the batches dealt differ but not
+/// their sizes. Each shard's batches are timed alone (median of `repeat`); the makespan is the
+/// slowest shard: the stage's wall time on N machines like this one.
+fn shard_bench(
+    sample: &[study::Cell],
+    chunks: &[Vec<usize>],
+    lanes: usize,
+    n: usize,
+    repeat: usize,
+    run: impl Fn(&[Vec<usize>]) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let keys: Vec<String> = sample.iter().map(study::Cell::id).collect();
+    let batch = coupled::batches(sample);
+    println!("  shards (each alone, {} threads; whole batches of up to {lanes}):", rayon::current_num_threads());
+    println!("  {:>6} {:>5} {:>9} {:>9} {:>10} {:>12}", "shards", "shard", "crossings", "batches", "median_s", "crossings/s");
+    let mut one = f64::NAN;
+    for shards in 1..=n {
+        let mut makespan: f64 = 0.0;
+        for k in 1..=shards {
+            let mine = crate::engine::Shard::new(k, shards).expect("1 <= k <= shards").select_batches(&keys, &batch, lanes);
+            let own: Vec<Vec<usize>> = chunks.iter().filter(|c| mine[c[0]]).cloned().collect();
+            if own.iter().any(|c| c.iter().any(|&i| !mine[i])) {
+                anyhow::bail!("shard {k}/{shards} splits a batch: the bench and the stage cut differently");
+            }
+            let crossings: usize = own.iter().map(Vec::len).sum();
+            let mut ts = Vec::new();
+            for _ in 0..repeat {
+                let (t, r) = timed(|| run(&own));
+                r?;
+                ts.push(t);
+            }
+            let t = median(ts);
+            makespan = makespan.max(t);
+            println!("  {shards:>6} {k:>5} {crossings:>9} {:>9} {t:>10.3} {:>12.0}", own.len(), crossings as f64 / t);
+        }
+        if shards == 1 {
+            one = makespan;
+        }
+        println!("  {shards:>6} makespan {makespan:.3} s: {:.2}x one machine", one / makespan);
+    }
     Ok(())
 }
