@@ -17,6 +17,7 @@ pub use ::bridge;
 pub use ::codes;
 pub use ::coupled;
 pub use ::engine;
+pub use ::gsa;
 pub use ::plan;
 pub use ::plot;
 pub use ::rating;

@@ -11,6 +11,7 @@ mod config_props;
 mod engine;
 mod faults;
 mod fingerprint;
+mod gsa_study;
 mod layers;
 mod magnitudes;
 mod outputs;

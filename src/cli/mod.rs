@@ -18,6 +18,7 @@ mod show;
 mod simulate;
 mod slurm;
 mod status;
+mod study;
 mod sweep;
 mod tails;
 mod verify;
@@ -73,6 +74,10 @@ pub enum Command {
     /// Run a base configuration and one-at-a-time variants (SWEEP.toml) on one cache: the
     /// paper's headline numbers per variant (results/sensitivity.parquet, figures/sensitivity.png).
     Sweep(sweep::Args),
+    /// A global sensitivity study of the departures from the paper (STUDY.toml: factors with
+    /// their ranges): Morris screening, Sobol' indices and response curves on one cache
+    /// (results/GSA.md, results/gsa_runs.parquet, results/gsa_indices.parquet).
+    Study(study::Args),
     /// What makes the tails of the impact factors: every main-bridge crossing rerun with its
     /// history, its IM split into the truck's part and the bridge's (results/TAILS.md,
     /// results/tails.parquet, figures/tails.png).
@@ -139,6 +144,7 @@ fn run(cli: &Cli) -> anyhow::Result<i32> {
         Command::Bench(a) => bench::run(&env, a),
         Command::Verify => verify::run(&env),
         Command::Sweep(a) => sweep::run(&env, a),
+        Command::Study(a) => study::run(&env, a),
         Command::Tails => tails::run(&env),
         Command::Simulate(a) => simulate::run(&env, a),
         Command::Road(a) => road::run(&env, a),

@@ -294,9 +294,9 @@ pub fn conclusions(m: &[(String, f64)]) -> Vec<(&'static str, bool)> {
 /// The paper's side of each departure the cause study follows: (what, metric prefix, the
 /// paper's value in words, does a run's value agree, how far it is from the paper).
 /// The closures take the value and the count the metric is out of (its name's "(of N)").
-type Departure = (&'static str, &'static str, String, Box<dyn Fn(f64, f64) -> bool>, Box<dyn Fn(f64, f64) -> f64>);
+pub(super) type Departure = (&'static str, &'static str, String, Box<dyn Fn(f64, f64) -> bool>, Box<dyn Fn(f64, f64) -> f64>);
 
-fn departures() -> Vec<Departure> {
+pub(super) fn departures() -> Vec<Departure> {
     let p = crate::stage_statistics::paper::published();
     let ext_pass =
         [&p.table3, &p.table4].iter().filter_map(|t| t.get("extreme-i")).flat_map(|r| r.values()).filter(|&&v| v < p.threshold.chi2).count() as f64;

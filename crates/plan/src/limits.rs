@@ -144,7 +144,6 @@ impl Limits {
         let max_steps = self.max_steps_per_crossing;
         let fastest = d.speeds_kmh.iter().copied().fold(0.0, f64::max) / 3.6;
         let mut worst: Option<(f64, f64, u32, f64, f64)> = None; // (steps, free_s, bridge, km/h, travel_s)
-        let mut total = 0.0;
         for b in bridges.iter().filter(|b| d.bridges().contains(&b.id)) {
             let free_s = periods / f1_bound_hz(b, bridges);
             // The profile must hold the front axle until the free vibration ends (the run's check).
@@ -168,12 +167,12 @@ impl Limits {
             for &kmh in &d.speeds_kmh {
                 let travel_s = coupled::run::duration_s(road.approach_m, b.span_m, vehicle_length_m, kmh / 3.6, 0.0);
                 let s = coupled::run::steps(travel_s + free_s, dt_s);
-                total += s * (d.load_cases.len() * d.road_classes.len()) as f64 * d.replicates as f64;
                 if worst.is_none_or(|w| s > w.0) {
                     worst = Some((s, free_s, b.id, kmh, travel_s));
                 }
             }
         }
+        let total = design_steps(d, bridges, road, vehicle_length_m, dt_s, periods);
         let Some((steps, free_s, id, kmh, travel_s)) = worst else { return Ok(()) };
         if steps <= max_steps {
             return Ok(());
@@ -195,6 +194,27 @@ impl Limits {
             Err(invalid("coupled.dt_s", show(dt_s), &format!("too fine: {why}")))
         }
     }
+}
+
+/// The RK4 steps of every crossing of the design, before the modes stage has run: the free
+/// vibration from [`f1_bound_hz`], so an estimate on the long side (what `repro study` costs a
+/// design point at).
+pub fn design_steps(d: &Design, bridges: &[Bridge], road: &RoadPlan, vehicle_length_m: f64, dt_s: f64, periods: f64) -> f64 {
+    let per_speed = (d.load_cases.len() * d.road_classes.len()) as f64 * d.replicates as f64;
+    bridges
+        .iter()
+        .filter(|b| d.bridges().contains(&b.id))
+        .map(|b| {
+            let free_s = periods / f1_bound_hz(b, bridges);
+            d.speeds_kmh
+                .iter()
+                .map(|&kmh| {
+                    coupled::run::steps(coupled::run::duration_s(road.approach_m, b.span_m, vehicle_length_m, kmh / 3.6, 0.0) + free_s, dt_s)
+                        * per_speed
+                })
+                .sum::<f64>()
+        })
+        .sum()
 }
 
 /// A low estimate of bridge `b`'s first vertical-bending frequency, Hz, before the modes stage

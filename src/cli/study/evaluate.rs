@@ -1,0 +1,58 @@
+//! One design point: its configuration run to the report on the shared cache (what it shares
+//! with an earlier point is not computed again: a factor that moves only the statistics costs
+//! the statistics stages), and its departure metrics.
+
+use std::collections::BTreeMap;
+
+use crate::engine::{Mode, Pipeline, State, Store, Table, Walk};
+use crate::plan::Plan;
+use crate::stage_statistics::report::columns as ver;
+
+/// The metrics of one run, by name, in a fixed order: the sweep's (`repro sweep`, every
+/// departure of CAUSES.md among them) and the count of agreeing reproduction checks.
+pub type Metrics = Vec<(String, f64)>;
+
+/// What a point cost: the stages it computed and its crossings computed and cached.
+#[derive(Debug, Clone, Default)]
+pub struct Cost {
+    pub seconds: f64,
+    pub stages: Vec<&'static str>,
+    pub crossings_computed: usize,
+    pub crossings_cached: usize,
+}
+
+/// The name of the agreement metric (its count out of the checks is in the name).
+pub const AGREEING: &str = "reproduction checks that agree";
+
+/// Runs `plan` to the report and reads its metrics.
+pub fn evaluate(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan) -> Result<(Metrics, Cost), String> {
+    let t0 = std::time::Instant::now();
+    let reports = Walk { pipeline, plan, store, progress: false }.walk(&["report".to_string()], Mode::Execute)?;
+    if let Some(bad) = reports.iter().find(|r| r.state.is_error()) {
+        return Err(format!("stage {} did not complete: {:?}", bad.stage, bad.state));
+    }
+    let mut cost = Cost::default();
+    for r in &reports {
+        if let State::Computed { cases_computed, cases_cached, .. } = r.state {
+            cost.stages.push(r.stage);
+            if r.stage == "coupled" {
+                cost.crossings_computed += cases_computed;
+                cost.crossings_cached += cases_cached;
+            }
+        }
+    }
+    let mut tables = BTreeMap::new();
+    for a in reports.iter().flat_map(|r| r.outputs.iter()) {
+        if let Ok(t) = Table::from_parquet(&a.bytes) {
+            tables.insert(a.record.name.clone(), t);
+        }
+    }
+    let mut m = super::super::sweep::metrics(&tables, plan).map_err(|e| e.to_string())?;
+    let v = tables.get("verification").ok_or("the run wrote no verification table")?;
+    let (kind, verdict) = (v.strs(ver::KIND).map_err(|e| e.to_string())?, v.strs(ver::VERDICT).map_err(|e| e.to_string())?);
+    let reproduction = (0..v.height()).filter(|&i| kind[i] == "reproduction").count();
+    let agree = (0..v.height()).filter(|&i| kind[i] == "reproduction" && verdict[i] == "agrees").count();
+    m.push((format!("{AGREEING} (of {reproduction})"), agree as f64));
+    cost.seconds = t0.elapsed().as_secs_f64();
+    Ok((m, cost))
+}

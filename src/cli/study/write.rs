@@ -1,0 +1,361 @@
+//! The study's outputs: the runs and the indices as Parquet, GSA.md, and the figures.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::analysis::{value, Departure, Screening};
+use super::file::Study;
+use super::Run;
+use crate::engine::{Column, Table};
+use crate::gsa::{SaltelliDesign, SobolResult};
+use crate::plot::{Chart, Series, COLORS};
+
+pub struct Outputs<'a> {
+    pub stem: &'a str,
+    pub study: &'a Study,
+    pub runs: &'a [Run],
+    pub deps: &'a [Departure],
+    pub screening: &'a Screening,
+    pub kept: &'a [usize],
+    pub sobol: Option<&'a (SaltelliDesign, Vec<Result<SobolResult, String>>)>,
+    pub wall_s: f64,
+}
+
+impl Outputs<'_> {
+    /// Writes every output, each atomically; returns their paths.
+    pub fn write(&self, results: &Path, figures: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        let write = |path: PathBuf, bytes: &[u8]| -> anyhow::Result<PathBuf> {
+            crate::engine::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()))?;
+            Ok(path)
+        };
+        let s = self.stem;
+        let mut out = vec![
+            write(results.join(format!("{s}_runs.parquet")), &self.runs_table().to_parquet()?)?,
+            write(results.join(format!("{s}_indices.parquet")), &self.indices_table().to_parquet()?)?,
+        ];
+        for (name, charts, cols) in [("morris", self.morris_charts(), 3), ("sobol", self.sobol_charts(), 3), ("curves", self.curve_charts(), 3)] {
+            if charts.is_empty() {
+                continue;
+            }
+            let pic = crate::plot::picture(&charts, cols, (520, 380)).map_err(anyhow::Error::msg)?;
+            let png = figures.join(format!("{s}_{name}.png"));
+            out.push(write(png.with_extension("svg"), &pic.svg)?);
+            out.push(write(png, &pic.png)?);
+        }
+        out.push(write(results.join(format!("{}.md", s.to_uppercase())), self.markdown().as_bytes())?);
+        Ok(out)
+    }
+
+    /// One row per run: its design, every factor's value (NaN: the base's), its error, its
+    /// cost, every departure metric.
+    fn runs_table(&self) -> Table {
+        let r = self.runs;
+        let mut t = Table::new()
+            .with("run", Column::I64((0..r.len() as i64).collect()))
+            .with("design", Column::Str(r.iter().map(|x| x.design.to_string()).collect()))
+            .with("error", Column::Str(r.iter().map(|x| x.result.as_ref().err().cloned().unwrap_or_default()).collect()))
+            .with("seconds", Column::F64(r.iter().map(|x| x.result.as_ref().map_or(f64::NAN, |m| m.1.seconds)).collect()))
+            .with("crossings_computed", Column::I64(r.iter().map(|x| x.result.as_ref().map_or(0, |m| m.1.crossings_computed as i64)).collect()));
+        for (i, f) in self.study.factors.iter().enumerate() {
+            t = t.with(&f.factor.name, Column::F64(r.iter().map(|x| x.values[i]).collect()));
+        }
+        for d in self.deps {
+            t = t.with(&d.metric, Column::F64(r.iter().map(|x| x.result.as_ref().map_or(f64::NAN, |m| value(&m.0, &d.metric).0)).collect()));
+        }
+        t
+    }
+
+    /// Per departure and factor: Morris's mu*, its interval, mu, sigma, the threshold and the
+    /// verdict; and Sobol's S1 and ST with intervals where the factor was kept.
+    fn indices_table(&self) -> Table {
+        struct Row {
+            method: &'static str,
+            departure: String,
+            factor: String,
+            v: [f64; 9],
+            used: i64,
+            flag: bool,
+        }
+        let mut rows: Vec<Row> = Vec::new();
+        for (j, (dj, stats)) in self.screening.rows.iter().enumerate() {
+            for (i, (s, ci)) in stats.iter().enumerate() {
+                rows.push(Row {
+                    method: "morris",
+                    departure: self.deps[*dj].what.clone(),
+                    factor: s.name.clone(),
+                    v: [s.mu_star, ci.0, ci.1, s.mu, s.sigma, self.screening.thresholds[j], f64::NAN, f64::NAN, f64::NAN],
+                    used: s.used as i64,
+                    flag: self.screening.ruled_out(j, i),
+                });
+            }
+        }
+        if let Some((_, res)) = self.sobol {
+            for (j, r) in res.iter().enumerate() {
+                let Ok(r) = r else { continue };
+                for ix in &r.indices {
+                    rows.push(Row {
+                        method: "sobol",
+                        departure: self.deps[j].what.clone(),
+                        factor: ix.name.clone(),
+                        v: [
+                            ix.first,
+                            ix.first_interval.0,
+                            ix.first_interval.1,
+                            ix.total,
+                            ix.total_interval.0,
+                            ix.total_interval.1,
+                            ix.interaction_interval.0,
+                            ix.interaction_interval.1,
+                            r.variance,
+                        ],
+                        used: r.rows_used as i64,
+                        flag: ix.interaction,
+                    });
+                }
+            }
+        }
+        let col = |k: usize| Column::F64(rows.iter().map(|r| r.v[k]).collect());
+        Table::new()
+            .with("method", Column::Str(rows.iter().map(|r| r.method.to_string()).collect()))
+            .with("departure", Column::Str(rows.iter().map(|r| r.departure.clone()).collect()))
+            .with("factor", Column::Str(rows.iter().map(|r| r.factor.clone()).collect()))
+            .with("index", col(0))
+            .with("index_lo", col(1))
+            .with("index_hi", col(2))
+            .with("mu_or_total", col(3))
+            .with("sigma_or_total_lo", col(4))
+            .with("threshold_or_total_hi", col(5))
+            .with("interaction_lo", col(6))
+            .with("interaction_hi", col(7))
+            .with("variance", col(8))
+            .with("used", Column::I64(rows.iter().map(|r| r.used).collect()))
+            .with("ruled_out_or_interaction", Column::Bool(rows.iter().map(|r| r.flag).collect()))
+    }
+
+    fn markdown(&self) -> String {
+        let st = self.study;
+        let mut s = String::new();
+        let w = &mut s;
+        let ok = self.runs.iter().filter(|r| r.result.is_ok()).count();
+        let _ = writeln!(w, "# {}\n", st.title);
+        let _ = writeln!(
+            w,
+            "Written by `repro study {}` (seed {}): {} runs on one cache in {:.0} s ({} completed); `results/{s}_runs.parquet` has every run, `results/{s}_indices.parquet` every index, the figures `{s}_morris`, `{s}_sobol`, `{s}_curves` the same.\n",
+            st.path.display(),
+            st.seed,
+            self.runs.len(),
+            self.wall_s,
+            ok,
+            s = self.stem
+        );
+        let _ =
+            writeln!(w, "## The factors and their ranges\n\n| factor | range | scale | the base on it (0 to 1) | reason |\n|---|---|---|---|---|");
+        for f in &st.factors {
+            let at = if f.base_u.is_nan() { "-".to_string() } else { format!("{:.2}", f.base_u) };
+            let _ = writeln!(
+                w,
+                "| {} | {} to {} | {:?} | {at} | {} |",
+                f.factor.name,
+                f.describe(f.factor.lo),
+                f.describe(f.factor.hi),
+                f.factor.scale,
+                f.source
+            );
+        }
+        let _ = writeln!(
+            w,
+            "\n## Screening (Morris: {} trajectories, {} levels)\n\nmu* is in the metric's units per unit of a factor's normalised range; its {:.0} % bootstrap interval in brackets. A factor is ruled out for a departure only where the interval's upper end is below the threshold (a tenth of the base's distance from the paper's side, at least one count or 0.01), and only over the range above.\n",
+            st.morris.trajectories,
+            st.morris.levels,
+            st.morris.level * 100.0
+        );
+        for (j, (dj, stats)) in self.screening.rows.iter().enumerate() {
+            let d = &self.deps[*dj];
+            let base = self.runs.first().and_then(Run::metrics).map_or(f64::NAN, |m| value(&m, &d.metric).0);
+            let _ = writeln!(
+                w,
+                "**{}** ({}; the paper: {}; base {}; threshold {}):\n",
+                d.what,
+                d.metric,
+                d.paper,
+                crate::plot::tick(base),
+                crate::plot::tick(self.screening.thresholds[j])
+            );
+            let mut order: Vec<usize> = (0..stats.len()).collect();
+            order.sort_by(|&a, &b| stats[b].0.mu_star.total_cmp(&stats[a].0.mu_star));
+            let _ = writeln!(w, "| factor | mu* [interval] | mu | sigma | effects | verdict |\n|---|---|---|---|---|---|");
+            for i in order {
+                let (m, ci) = &stats[i];
+                let verdict = if self.screening.ruled_out(j, i) { "ruled out over its range" } else { "moves it (or inconclusive)" };
+                let _ = writeln!(
+                    w,
+                    "| {} | {:.4} [{:.4}, {:.4}] | {:.4} | {:.4} | {} of {} | {verdict} |",
+                    m.name, m.mu_star, ci.0, ci.1, m.mu, m.sigma, m.used, m.total
+                );
+            }
+            let _ = writeln!(w);
+        }
+        let names: Vec<&str> = self.kept.iter().map(|&i| st.factors[i].factor.name.as_str()).collect();
+        let _ = writeln!(w, "Kept for the variance decomposition: {}.\n", if names.is_empty() { "none".into() } else { names.join(", ") });
+        if let Some((design, res)) = self.sobol {
+            let _ = writeln!(w, "## Variance decomposition (Sobol', N = {}: {} runs)\n", design.rows(), design.rows() * (self.kept.len() + 2));
+            for (j, r) in res.iter().enumerate() {
+                let d = &self.deps[j];
+                match r {
+                    Err(e) => {
+                        let _ = writeln!(w, "**{}**: not estimated: {e}\n", d.what);
+                    }
+                    Ok(r) => {
+                        let _ = writeln!(
+                            w,
+                            "**{}** ({} of {} rows used):\n\n| factor | S1 [interval] | ST [interval] | interaction |\n|---|---|---|---|",
+                            d.what, r.rows_used, r.rows_total
+                        );
+                        for ix in &r.indices {
+                            let _ = writeln!(
+                                w,
+                                "| {} | {:.3} [{:.3}, {:.3}] | {:.3} [{:.3}, {:.3}] | {} |",
+                                ix.name,
+                                ix.first,
+                                ix.first_interval.0,
+                                ix.first_interval.1,
+                                ix.total,
+                                ix.total_interval.0,
+                                ix.total_interval.1,
+                                if ix.interaction { "yes: ST - S1 above its interval's zero" } else { "not shown" }
+                            );
+                        }
+                        let _ = writeln!(w);
+                    }
+                }
+            }
+        }
+        let curves: Vec<&Run> = self.runs.iter().filter(|r| r.design == "curve").collect();
+        if !curves.is_empty() {
+            let _ = writeln!(w, "## Response curves (one factor along its range, the others at the base)\n");
+            for &i in self.kept {
+                let f = &st.factors[i];
+                let pts: Vec<&&Run> = curves.iter().filter(|r| !r.values[i].is_nan()).collect();
+                let _ = writeln!(
+                    w,
+                    "**{}**:\n\n| departure | {} |\n|---|{}",
+                    f.factor.name,
+                    pts.iter().map(|r| f.describe(r.values[i])).collect::<Vec<_>>().join(" | "),
+                    "---|".repeat(pts.len())
+                );
+                for d in self.deps {
+                    let row: Vec<String> = pts
+                        .iter()
+                        .map(|r| match &r.result {
+                            Ok((m, _)) => {
+                                let (v, of) = value(m, &d.metric);
+                                format!("{}{}", crate::plot::tick(v), if (d.distance)(v, of) == 0.0 { " (paper's side)" } else { "" })
+                            }
+                            Err(_) => "failed".into(),
+                        })
+                        .collect();
+                    let _ = writeln!(w, "| {} | {} |", d.what, row.join(" | "));
+                }
+                let _ = writeln!(w);
+            }
+        }
+        for (k, r) in self.runs.iter().enumerate() {
+            if let Err(e) = &r.result {
+                let _ = writeln!(w, "Run {k} ({}) failed: {e}\n", r.design);
+            }
+        }
+        s
+    }
+
+    /// Per departure: mu* of every factor with its interval, sigma, and the threshold.
+    fn morris_charts(&self) -> Vec<Chart> {
+        let names: Vec<String> = self.study.factors.iter().map(|f| f.factor.name.clone()).collect();
+        self.screening
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(j, (dj, stats))| {
+                let x = |i: usize| i as f64;
+                let mu = Series::points("mu*", stats.iter().enumerate().map(|(i, s)| (x(i), s.0.mu_star)).collect(), COLORS[0])
+                    .with_band(stats.iter().map(|s| s.1).collect());
+                let sigma = Series::points("sigma", stats.iter().enumerate().map(|(i, s)| (x(i), s.0.sigma)).collect(), COLORS[1]);
+                let t = self.screening.thresholds[j];
+                let thr = Series::line("threshold", vec![(-0.5, t), (stats.len() as f64 - 0.5, t)], COLORS[6]).dashed();
+                Chart {
+                    title: self.deps[*dj].what.clone(),
+                    x_label: "factor".into(),
+                    y_label: "mu*, sigma (metric units)".into(),
+                    series: vec![mu, sigma, thr],
+                    x_categories: Some(names.clone()),
+                    ..Default::default()
+                }
+            })
+            .collect()
+    }
+
+    /// Per departure: S1 and ST of the kept factors with their intervals.
+    fn sobol_charts(&self) -> Vec<Chart> {
+        let Some((_, res)) = self.sobol else { return Vec::new() };
+        res.iter()
+            .enumerate()
+            .filter_map(|(j, r)| {
+                let r = r.as_ref().ok()?;
+                let s1 = Series::points("S1", r.indices.iter().enumerate().map(|(i, x)| (i as f64, x.first)).collect(), COLORS[0])
+                    .with_band(r.indices.iter().map(|x| x.first_interval).collect());
+                let st = Series::points("ST", r.indices.iter().enumerate().map(|(i, x)| (i as f64 + 0.2, x.total)).collect(), COLORS[1])
+                    .with_band(r.indices.iter().map(|x| x.total_interval).collect());
+                Some(Chart {
+                    title: self.deps[j].what.clone(),
+                    x_label: "factor".into(),
+                    y_label: "Sobol' index".into(),
+                    series: vec![s1, st],
+                    x_categories: Some(r.indices.iter().map(|x| x.name.clone()).collect()),
+                    ..Default::default()
+                })
+            })
+            .collect()
+    }
+
+    /// Per departure: each kept factor's curve over its normalised range.
+    fn curve_charts(&self) -> Vec<Chart> {
+        let curves: Vec<&Run> = self.runs.iter().filter(|r| r.design == "curve").collect();
+        if curves.is_empty() {
+            return Vec::new();
+        }
+        self.deps
+            .iter()
+            .map(|d| {
+                let series = self
+                    .kept
+                    .iter()
+                    .enumerate()
+                    .map(|(c, &i)| {
+                        let f = &self.study.factors[i].factor;
+                        let pts = curves
+                            .iter()
+                            .filter(|r| !r.values[i].is_nan())
+                            .filter_map(|r| r.result.as_ref().ok().map(|m| (unit(f, r.values[i]), value(&m.0, &d.metric).0)))
+                            .collect();
+                        Series::line(&f.name, pts, COLORS[c % COLORS.len()]).with_markers()
+                    })
+                    .collect();
+                Chart {
+                    title: d.what.clone(),
+                    x_label: "position on the factor's range (0: low end, 1: high end)".into(),
+                    y_label: d.metric.clone(),
+                    series,
+                    x_range: Some((0.0, 1.0)),
+                    ..Default::default()
+                }
+            })
+            .collect()
+    }
+}
+
+/// A factor's value as its position on the range, 0 to 1 (log-spaced for a log scale).
+fn unit(f: &crate::gsa::Factor, v: f64) -> f64 {
+    match f.scale {
+        crate::gsa::Scale::Log => (v.ln() - f.lo.ln()) / (f.hi.ln() - f.lo.ln()),
+        _ => (v - f.lo) / (f.hi - f.lo),
+    }
+}

@@ -1,0 +1,128 @@
+//! `repro study`: the whole command on configs/reduced.toml with 3 factors and 2 trajectories,
+//! its determinism, and the refusals before any run.
+
+use crate::common::Dir;
+
+/// configs/reduced.toml, its base made absolute (as the Slurm script does).
+fn reduced() -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    std::fs::read_to_string(format!("{root}/configs/reduced.toml"))
+        .unwrap()
+        .replace("base = \"../pipeline.toml\"", &format!("base = \"{root}/pipeline.toml\""))
+}
+
+const FACTORS: &str = r#"
+[[factor]]
+name = "bridge damping"
+keys = ["coupled.damping_ratio"]
+lo = 0.005
+hi = 0.05
+scale = "log"
+source = "test range"
+[[factor]]
+name = "tyre damping"
+keys = ["vehicle.axles.*.tyre_damping_ns_per_m"]
+lo = 0.1
+hi = 3.0
+scale = "log"
+relative = true
+source = "test range, times Table 2's values"
+[[factor]]
+name = "tyre law"
+levels = [{ name = "unilateral", set = { "coupled.contact" = "unilateral" } }, { name = "linear", set = { "coupled.contact" = "linear" } }]
+source = "the two laws"
+"#;
+
+fn study(extra: &str) -> String {
+    format!("base = \"pipeline.toml\"\nseed = 11\nmax_hours = 1.0\n[morris]\ntrajectories = 2\nresamples = 100\n{extra}\n{FACTORS}")
+}
+
+#[test]
+fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
+    let d = Dir::new(&reduced());
+    d.write("small.toml", &study("[sobol]\nsamples = 2\nkeep = 2\n[curves]\npoints = 3\n"));
+    let o = d.run(&["study", "small.toml"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    // 1 base + 2 trajectories of 4 points; Sobol' N (k + 2) = 2 x 4 on the 2 kept; 2 x 3 curve points.
+    let runs = polars_height(&d.read("results/small_runs.parquet"));
+    assert_eq!(runs, 1 + 8 + 8 + 6, "{}", o.all());
+    let md = String::from_utf8(d.read("results/SMALL.md")).unwrap();
+    for part in [
+        "## Screening (Morris: 2 trajectories",
+        "## Variance decomposition",
+        "## Response curves",
+        "| tyre law | unilateral to linear |",
+        "reproduction checks that agree",
+    ] {
+        assert!(md.contains(part), "{part}:\n{md}");
+    }
+    for f in ["small_morris", "small_sobol", "small_curves"] {
+        assert!(!d.read(&format!("figures/{f}.png")).is_empty() && !d.read(&format!("figures/{f}.svg")).is_empty(), "{f}");
+    }
+    // Same seed, same design, same indices (the second time from the cache).
+    let first = d.read("results/small_indices.parquet");
+    assert_eq!(d.run(&["study", "small.toml"]).code(), 0);
+    assert_eq!(d.read("results/small_indices.parquet"), first, "the indices of a rerun differ");
+}
+
+fn polars_height(bytes: &[u8]) -> usize {
+    repro::engine::Table::from_parquet(bytes).unwrap().height()
+}
+
+#[test]
+fn a_bad_study_is_refused_before_any_run_naming_the_factor() {
+    let d = Dir::new(&reduced());
+    let cases = [
+        ("inverted", study("").replace("lo = 0.005\nhi = 0.05", "lo = 0.05\nhi = 0.005"), "bridge damping"),
+        ("unknown key", study("").replace("coupled.damping_ratio", "coupled.no_such_key"), "no_such_key"),
+        ("outside the key's bounds", study("").replace("lo = 0.005\nhi = 0.05\nscale = \"log\"", "lo = -0.5\nhi = 0.05"), "damping_ratio"),
+        ("empty reason", study("").replace("source = \"the two laws\"", "source = \" \""), "tyre law"),
+        ("over budget", study("").replace("max_hours = 1.0", "max_hours = 0.0000001"), "max_hours"),
+    ];
+    for (what, text, names) in cases {
+        d.write("bad.toml", &text);
+        let o = d.run(&["study", "bad.toml"]);
+        assert_eq!(o.code(), 2, "{what}: {}", o.all());
+        assert!(o.stderr().contains(names), "{what}: the message names {names:?}: {}", o.all());
+        assert!(!d.path().join("results").exists() && !d.path().join("cache").exists(), "{what}: nothing is run or written");
+    }
+}
+
+#[test]
+fn a_design_point_that_fails_is_recorded_and_the_others_go_on() {
+    // Each end alone is valid, but a short run-out with a long free vibration is refused by the
+    // run-out check: that corner of the design fails.
+    let d = Dir::new(&reduced());
+    d.write(
+        "corner.toml",
+        r#"base = "pipeline.toml"
+seed = 3
+[morris]
+trajectories = 6
+resamples = 100
+[[factor]]
+name = "run-out"
+keys = ["road.run_out_m"]
+lo = 16.0
+hi = 40.0
+source = "test"
+[[factor]]
+name = "free vibration"
+keys = ["coupled.free_vibration_periods"]
+lo = 1.0
+hi = 3.0
+source = "test"
+"#,
+    );
+    let o = d.run(&["study", "corner.toml"]);
+    assert_eq!(o.code(), 1, "a failed point makes exit 1: {}", o.all());
+    let t = repro::engine::Table::from_parquet(&d.read("results/corner_runs.parquet")).unwrap();
+    let errors: Vec<String> = t.strs("error").unwrap().to_vec();
+    let failed = errors.iter().filter(|e| !e.is_empty()).count();
+    assert!(failed >= 1 && failed < errors.len(), "{errors:?}");
+    assert!(errors.iter().any(|e| e.contains("road.run_out_m")), "{errors:?}");
+    let md = String::from_utf8(d.read("results/CORNER.md")).unwrap();
+    assert!(md.contains("failed: ") && md.contains(&format!("{} completed", errors.len() - failed)), "{md}");
+    // The estimators say how many effects they used: fewer than the trajectories somewhere.
+    assert!(md.lines().any(|l| l.contains(" of 6 |") && !l.contains("| 6 of 6 |")), "{md}");
+}
