@@ -126,3 +126,14 @@ source = "test"
     // The estimators say how many effects they used: fewer than the trajectories somewhere.
     assert!(md.lines().any(|l| l.contains(" of 6 |") && !l.contains("| 6 of 6 |")), "{md}");
 }
+
+#[test]
+fn the_committed_factor_list_passes_its_own_checks() {
+    // Every range end and level of configs/gsa.toml makes a configuration the checks accept.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let o =
+        std::process::Command::new(env!("CARGO_BIN_EXE_repro")).args(["study", "configs/gsa.toml", "--check"]).current_dir(root).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    assert!(out.contains("20 factors") && out.contains("Morris 10 trajectories"), "{out}");
+}

@@ -480,7 +480,7 @@ fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<
 }
 
 /// A metric's axis label with its unit, and whether it is a count (integer ticks).
-fn axis_of(metric: &str) -> (String, bool) {
+pub(super) fn axis_of(metric: &str) -> (String, bool) {
     let count = metric.contains("(of ") || metric.contains("exceedances");
     let label = if count {
         "count"

@@ -3,7 +3,7 @@
 //! The page is made from the published files and nothing else, after they are published: the
 //! report (`REPORT.md`, rendered, so the two cannot disagree), every figure of the manifest
 //! (the PNG beside the page, shown, its SVG linked), the studies written beside the run when they are
-//! there (`SENSITIVITY.md`, `CAUSES.md`, `TAILS.md` with their figures), the runs of other
+//! there (`SENSITIVITY.md`, `CAUSES.md`, `TAILS.md`, `GSA.md` with their figures), the runs of other
 //! configurations kept in sub-directories of the results (the measured-road study), the open
 //! points (`docs/OPEN_POINTS.md`) and how to cite (`CITATION.cff`). It holds no script.
 //!
@@ -34,10 +34,11 @@ const CITATION: &str = include_str!("../../CITATION.cff");
 const OPEN_POINTS: &str = include_str!("../../docs/OPEN_POINTS.md");
 
 /// The studies another command writes beside the run: (file, figure, anchor, what writes it).
-const STUDIES: [(&str, &str, &str, &str); 3] = [
+const STUDIES: [(&str, &str, &str, &str); 4] = [
     ("SENSITIVITY.md", "sensitivity.png", "sensitivity", "repro sweep configs/sensitivity.toml"),
     ("CAUSES.md", "causes.png", "causes", "repro sweep configs/causes.toml"),
     ("TAILS.md", "tails.png", "tails", "repro tails"),
+    ("GSA.md", "gsa_morris.png", "gsa", "repro study configs/gsa.toml"),
 ];
 
 const STYLE: &str = include_str!("style.css");

@@ -6,7 +6,9 @@ use std::collections::BTreeMap;
 
 use crate::engine::{Mode, Pipeline, State, Store, Table, Walk};
 use crate::plan::Plan;
+use crate::stage_statistics::bootstrap::columns as boot;
 use crate::stage_statistics::report::columns as ver;
+use crate::stage_statistics::sample::Statistic;
 
 /// The metrics of one run, by name, in a fixed order: the sweep's (`repro sweep`, every
 /// departure of CAUSES.md among them) and the count of agreeing reproduction checks.
@@ -23,6 +25,23 @@ pub struct Cost {
 
 /// The name of the agreement metric (its count out of the checks is in the name).
 pub const AGREEING: &str = "reproduction checks that agree";
+
+/// The metrics with a bootstrap interval in the report's `bootstrap.parquet` (the main group,
+/// both load cases, every speed and class): the metric's prefix and its statistic; a count's
+/// interval is the fraction's times the count it is out of.
+const INTERVALS: [(&str, Statistic); 5] = [
+    ("speed: max/min", Statistic::SpeedRatio),
+    ("span: relative change", Statistic::SpanChange),
+    ("span: shortest bridge over", Statistic::SpanDrop),
+    ("span: share of cells", Statistic::ShortestLargestShare),
+    ("case means with a COV below 10 %", Statistic::CovFraction),
+];
+
+/// The bootstrap interval of metric `name` in a run's metrics (NaN where it has none).
+pub fn interval(m: &Metrics, name: &str) -> (f64, f64) {
+    let at = |k: &str| m.iter().find(|(n, _)| n == k).map_or(f64::NAN, |x| x.1);
+    (at(&format!("{name} lo")), at(&format!("{name} hi")))
+}
 
 /// Runs `plan` to the report and reads its metrics.
 pub fn evaluate(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan) -> Result<(Metrics, Cost), String> {
@@ -53,6 +72,29 @@ pub fn evaluate(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan) -> Result
     let reproduction = (0..v.height()).filter(|&i| kind[i] == "reproduction").count();
     let agree = (0..v.height()).filter(|&i| kind[i] == "reproduction" && verdict[i] == "agrees").count();
     m.push((format!("{AGREEING} (of {reproduction})"), agree as f64));
+    // The intervals, as "<metric> lo" and "<metric> hi".
+    let b = tables.get("bootstrap").ok_or("the run wrote no bootstrap table")?;
+    let e = |e: crate::engine::table::TableError| e.to_string();
+    let (stat, class, lc, speed, lo, hi) = (
+        b.strs(boot::STATISTIC).map_err(e)?,
+        b.strs(boot::ROAD_CLASS).map_err(e)?,
+        b.i64s(boot::LOAD_CASE).map_err(e)?,
+        b.f64s(boot::SPEED_KMH).map_err(e)?,
+        b.f64s(boot::LO).map_err(e)?,
+        b.f64s(boot::HI).map_err(e)?,
+    );
+    let main = crate::stage_statistics::distribution::label(&plan.design.main_bridges);
+    let bridges = b.strs(boot::BRIDGES).map_err(e)?;
+    for (prefix, s) in INTERVALS {
+        let Some((name, _)) = m.iter().find(|(k, _)| k.starts_with(prefix)).cloned() else { continue };
+        let Some(i) = (0..b.height()).find(|&i| stat[i] == s.name() && class[i].is_empty() && lc[i] == 0 && speed[i].is_nan() && bridges[i] == main)
+        else {
+            continue;
+        };
+        let of = name.rsplit_once("(of ").and_then(|(_, n)| n.trim_end_matches(')').parse::<f64>().ok()).unwrap_or(1.0);
+        m.push((format!("{name} lo"), lo[i] * of));
+        m.push((format!("{name} hi"), hi[i] * of));
+    }
     cost.seconds = t0.elapsed().as_secs_f64();
     Ok((m, cost))
 }

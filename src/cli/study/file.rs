@@ -333,6 +333,17 @@ fn value_at(base: &toml::Value, key: &str) -> Option<f64> {
     out
 }
 
+/// Creates the tables a plain dotted key's parents name where the document has none (an
+/// optional section such as `[response]`); keys through arrays are left to `at_path`.
+fn with_tables(doc: &mut toml::Value, key: &str) {
+    let segs: Vec<&str> = key.split('.').collect();
+    let mut at = doc;
+    for s in &segs[..segs.len().saturating_sub(1)] {
+        let toml::Value::Table(t) = at else { return };
+        at = t.entry(s.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    }
+}
+
 /// Writes value `v` of a factor into `doc` (`relative`: times the value `doc` has there).
 fn apply(doc: &mut toml::Value, a: &Apply, v: f64) -> Result<(), String> {
     match a {
@@ -361,6 +372,7 @@ fn apply(doc: &mut toml::Value, a: &Apply, v: f64) -> Result<(), String> {
         Apply::Levels(levels) => {
             let l = levels.get(v as usize).ok_or_else(|| format!("level {v} of {}", levels.len()))?;
             for (k, x) in &l.set {
+                with_tables(doc, k);
                 at_path(doc, k, &mut |t, last| {
                     t.insert(last.to_string(), x.clone());
                     Ok(())

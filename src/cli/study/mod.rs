@@ -36,6 +36,9 @@ pub struct Args {
 /// Cost of one RK4 step of the coupled stage per thread, s: the paper run's 27 s of thread time
 /// for 6.8e7 steps on this project's 2-core machine (README, Performance), rounded up.
 const STEP_S: f64 = 0.5e-6;
+/// The other stages of a run on that machine, s, whatever its crossings: the paper run's modes,
+/// profiles, reliability, report and figures take about 8 s cold (README, Performance).
+const OTHER_S: f64 = 8.0;
 
 /// One run of the study.
 pub struct Run {
@@ -65,16 +68,16 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let morris = crate::gsa::morris_design(&factors, study.morris.trajectories, study.morris.levels, study.seed)
         .map_err(|e| usage(format!("{}: [morris]: {e}", a.study.display())))?;
     let keep = study.sobol.as_ref().map_or(0, |s| s.keep.min(factors.len()));
-    // The cost before any run: every point's crossings at the base's steps (an upper bound:
-    // the cache shares what points have in common), on this machine's cores.
+    // The cost before any run: every point's crossings at the base's steps and the other stages,
+    // as if nothing were cached (what points share costs less), on this machine's cores.
     let planned =
         1 + morris.runs() + study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
     let base_plan = study.plan(&study.config(&vec![f64::NAN; factors.len()]).map_err(usage)?).map_err(usage)?;
     let per_run = design_steps(&base_plan);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
-    let hours = planned as f64 * per_run * STEP_S / cores / 3600.0;
+    let hours = planned as f64 * (per_run * STEP_S / cores + OTHER_S) / 3600.0;
     println!(
-        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all; at most {hours:.2} h on {cores} cores ({per_run:.3e} steps a run at {} us per step and thread)",
+        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all; at most {hours:.2} h on {cores} cores, none cached ({per_run:.3e} steps a run at {} us per step and thread, and {OTHER_S} s of the other stages)",
         a.study.display(),
         factors.len(),
         study.morris.trajectories,

@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::analysis::{value, Departure, Screening};
+use super::evaluate::interval;
 use super::file::Study;
 use super::Run;
 use crate::engine::{Column, Table};
@@ -61,6 +62,11 @@ impl Outputs<'_> {
         }
         for d in self.deps {
             t = t.with(&d.metric, Column::F64(r.iter().map(|x| x.result.as_ref().map_or(f64::NAN, |m| value(&m.0, &d.metric).0)).collect()));
+            let ci: Vec<(f64, f64)> = r.iter().map(|x| x.result.as_ref().map_or((f64::NAN, f64::NAN), |m| interval(&m.0, &d.metric))).collect();
+            if ci.iter().any(|c| c.0.is_finite()) {
+                t = t.with(&format!("{} lo", d.metric), Column::F64(ci.iter().map(|c| c.0).collect()));
+                t = t.with(&format!("{} hi", d.metric), Column::F64(ci.iter().map(|c| c.1).collect()));
+            }
         }
         t
     }
@@ -232,7 +238,7 @@ impl Outputs<'_> {
         }
         let curves: Vec<&Run> = self.runs.iter().filter(|r| r.design == "curve").collect();
         if !curves.is_empty() {
-            let _ = writeln!(w, "## Response curves (one factor along its range, the others at the base)\n");
+            let _ = writeln!(w, "## Response curves (one factor along its range, the others at the base)\n\nIn brackets the bootstrap interval over replicates (the report's, `bootstrap.parquet`) where the metric has one; the counts (non-positive IMs, Extreme-I's passes and verdicts, agreeing checks) have none.\n");
             for &i in self.kept {
                 let f = &st.factors[i];
                 let pts: Vec<&&Run> = curves.iter().filter(|r| !r.values[i].is_nan()).collect();
@@ -249,7 +255,14 @@ impl Outputs<'_> {
                         .map(|r| match &r.result {
                             Ok((m, _)) => {
                                 let (v, of) = value(m, &d.metric);
-                                format!("{}{}", crate::plot::tick(v), if (d.distance)(v, of) == 0.0 { " (paper's side)" } else { "" })
+                                let (lo, hi) = interval(m, &d.metric);
+                                let ci =
+                                    if lo.is_finite() { format!(" [{}, {}]", crate::plot::tick(lo), crate::plot::tick(hi)) } else { String::new() };
+                                format!(
+                                    "{}{ci}{}",
+                                    crate::plot::tick(v),
+                                    if v.is_finite() && (d.distance)(v, of) == 0.0 { " (paper's side)" } else { "" }
+                                )
                             }
                             Err(_) => "failed".into(),
                         })
@@ -284,7 +297,7 @@ impl Outputs<'_> {
                 Chart {
                     title: self.deps[*dj].what.clone(),
                     x_label: "factor".into(),
-                    y_label: "mu*, sigma (metric units)".into(),
+                    y_label: format!("mu*, sigma: {}", super::super::sweep::axis_of(&self.deps[*dj].metric).0),
                     series: vec![mu, sigma, thr],
                     x_categories: Some(names.clone()),
                     ..Default::default()
@@ -316,7 +329,8 @@ impl Outputs<'_> {
             .collect()
     }
 
-    /// Per departure: each kept factor's curve over its normalised range.
+    /// Per departure: each kept factor's curve over its normalised range, with its intervals,
+    /// and the paper's side shaded (the values at zero distance from it, over the chart's span).
     fn curve_charts(&self) -> Vec<Chart> {
         let curves: Vec<&Run> = self.runs.iter().filter(|r| r.design == "curve").collect();
         if curves.is_empty() {
@@ -325,24 +339,57 @@ impl Outputs<'_> {
         self.deps
             .iter()
             .map(|d| {
-                let series = self
+                let mut series: Vec<Series> = self
                     .kept
                     .iter()
                     .enumerate()
                     .map(|(c, &i)| {
                         let f = &self.study.factors[i].factor;
-                        let pts = curves
-                            .iter()
-                            .filter(|r| !r.values[i].is_nan())
-                            .filter_map(|r| r.result.as_ref().ok().map(|m| (unit(f, r.values[i]), value(&m.0, &d.metric).0)))
-                            .collect();
-                        Series::line(&f.name, pts, COLORS[c % COLORS.len()]).with_markers()
+                        let ok: Vec<(&Run, &super::evaluate::Metrics)> =
+                            curves.iter().filter(|r| !r.values[i].is_nan()).filter_map(|r| r.result.as_ref().ok().map(|m| (*r, &m.0))).collect();
+                        let pts = ok.iter().map(|(r, m)| (unit(f, r.values[i]), value(m, &d.metric).0)).collect();
+                        let line = Series::line(&f.name, pts, COLORS[c % COLORS.len()]).with_markers();
+                        let ci: Vec<(f64, f64)> = ok.iter().map(|(_, m)| interval(m, &d.metric)).collect();
+                        if ci.iter().all(|c| c.0.is_finite()) && !ci.is_empty() {
+                            line.with_band(ci)
+                        } else {
+                            line
+                        }
                     })
                     .collect();
+                // The paper's side: where the distance is zero, on a grid over the values drawn.
+                let ys: Vec<f64> = series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.1).chain(s.band.iter().flat_map(|b| [b.0, b.1])))
+                    .filter(|y| y.is_finite())
+                    .collect();
+                let of = curves.iter().find_map(|r| r.result.as_ref().ok().map(|m| value(&m.0, &d.metric).1)).unwrap_or(f64::NAN);
+                if let (Some(lo), Some(hi)) = (ys.iter().copied().reduce(f64::min), ys.iter().copied().reduce(f64::max)) {
+                    let pad = 0.25 * (hi - lo).max(0.1 * hi.abs()).max(1e-3);
+                    let (a, b) = (lo - pad, hi + pad);
+                    let grid: Vec<f64> = (0..=400).map(|k| a + (b - a) * k as f64 / 400.0).collect();
+                    let inside: Vec<f64> = grid.iter().copied().filter(|&y| (d.distance)(if d.count { y.round() } else { y }, of) == 0.0).collect();
+                    if let (Some(&p0), Some(&p1)) = (inside.first(), inside.last()) {
+                        // A count's side is one value: a line; otherwise the band, its line on
+                        // the edge that faces the data (the middle when both are inside).
+                        let at = if d.count && p1 - p0 < 1.0 {
+                            (0.5 * (p0 + p1)).round()
+                        } else if p0 <= a {
+                            p1
+                        } else if p1 >= b {
+                            p0
+                        } else {
+                            0.5 * (p0 + p1)
+                        };
+                        let side = Series::line("the paper's side", vec![(0.0, at), (1.0, at)], COLORS[7]).dashed();
+                        series.push(if d.count && p1 - p0 < 1.0 { side } else { side.with_band(vec![(p0, p1), (p0, p1)]) });
+                    }
+                }
+                let y_label = super::super::sweep::axis_of(&d.metric).0;
                 Chart {
                     title: d.what.clone(),
-                    x_label: "position on the factor's range (0: low end, 1: high end)".into(),
-                    y_label: d.metric.clone(),
+                    x_label: "position on the factor's range (0 to 1)".into(),
+                    y_label,
                     series,
                     x_range: Some((0.0, 1.0)),
                     ..Default::default()
