@@ -132,10 +132,11 @@ fn every_shipped_configuration_is_valid_and_differs_from_the_paper() {
         if path.extension().is_none_or(|e| e != "toml") {
             continue;
         }
-        // A sweep file (a `[[variant]]` list: sensitivity.toml, causes.toml) is not a plan: its
-        // variants are checked as `repro sweep --check` checks them, by the CLI's tests.
+        // A sweep file (a `[[variant]]` list: sensitivity.toml, causes.toml) or a study file (a
+        // `[[factor]]` list: gsa.toml) is not a plan: its variants or ranges are checked as
+        // `repro sweep --check` and `repro study --check` check them, by the CLI's tests.
         let text = std::fs::read_to_string(&path).unwrap();
-        if text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("variant")) {
+        if text.parse::<toml::Table>().is_ok_and(|t| t.contains_key("variant") || t.contains_key("factor")) {
             sweeps += 1;
             continue;
         }
@@ -143,5 +144,5 @@ fn every_shipped_configuration_is_valid_and_differs_from_the_paper() {
         assert_ne!(serde_json::to_string(&plan).unwrap(), paper, "{} is the paper's plan", path.display());
         seen += 1;
     }
-    assert!(seen >= 30 && sweeps == 2, "{seen} configurations, {sweeps} sweep files");
+    assert!(seen >= 30 && sweeps == 3, "{seen} configurations, {sweeps} sweep and study files");
 }
