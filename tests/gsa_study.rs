@@ -59,10 +59,13 @@ fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
     for f in ["small_morris", "small_sobol", "small_curves"] {
         assert!(!d.read(&format!("figures/{f}.png")).is_empty() && !d.read(&format!("figures/{f}.svg")).is_empty(), "{f}");
     }
-    // Same seed, same design, same indices (the second time from the cache).
-    let first = d.read("results/small_indices.parquet");
+    // Same seed, same design, same bytes (the second time from the cache).
+    let names = ["results/small_indices.parquet", "results/small_runs.parquet", "results/SMALL.md", "figures/small_curves.svg"];
+    let first: Vec<Vec<u8>> = names.iter().map(|n| d.read(n)).collect();
     assert_eq!(d.run(&["study", "small.toml"]).code(), 0);
-    assert_eq!(d.read("results/small_indices.parquet"), first, "the indices of a rerun differ");
+    for (n, f) in names.iter().zip(&first) {
+        assert_eq!(&d.read(n), f, "{n} of a rerun differs");
+    }
 }
 
 fn polars_height(bytes: &[u8]) -> usize {

@@ -188,7 +188,7 @@ pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize, shards: Option<us
     println!("  last run: {}", work.summary());
     println!("  the whole design ({} crossings, {:.2e} steps): about {:.1} s of crossings cold", all.len(), all_steps, t * all_steps / steps);
     if let Some(n) = shards {
-        shard_bench(&sample, &chunks, lanes, n, repeat, |c: &[Vec<usize>]| run(c).map(|_| ()))?;
+        shard_bench(&sample, lanes, n, repeat, |c: &[Vec<usize>]| run(c).map(|_| ()))?;
     }
     Ok(())
 }
@@ -200,7 +200,6 @@ pub fn coupled_bench(plan: &Plan, repeat: usize, lanes: usize, shards: Option<us
 /// slowest shard: the stage's wall time on N machines like this one.
 fn shard_bench(
     sample: &[study::Cell],
-    chunks: &[Vec<usize>],
     lanes: usize,
     n: usize,
     repeat: usize,
@@ -215,10 +214,9 @@ fn shard_bench(
         let mut makespan: f64 = 0.0;
         for k in 1..=shards {
             let mine = crate::engine::Shard::new(k, shards).expect("1 <= k <= shards").select_batches(&keys, &batch, lanes);
-            let own: Vec<Vec<usize>> = chunks.iter().filter(|c| mine[c[0]]).cloned().collect();
-            if own.iter().any(|c| c.iter().any(|&i| !mine[i])) {
-                anyhow::bail!("shard {k}/{shards} splits a batch: the bench and the stage cut differently");
-            }
+            // The shard's cases batched as the stage batches what it is given.
+            let ix: Vec<usize> = (0..sample.len()).filter(|&i| mine[i]).collect();
+            let own = crate::engine::batches_of(&batch, &ix, lanes);
             let crossings: usize = own.iter().map(Vec::len).sum();
             let mut ts = Vec::new();
             for _ in 0..repeat {

@@ -312,7 +312,14 @@ pub(super) fn departures() -> Vec<Departure> {
         agrees: impl Fn(f64, f64) -> bool + 'static,
         far: impl Fn(f64, f64) -> f64 + 'static,
     ) -> Departure {
-        (what, prefix, paper, Box::new(agrees), Box::new(far))
+        // A missing value (NaN) is neither on the paper's side nor at a distance from it.
+        (
+            what,
+            prefix,
+            paper,
+            Box::new(move |v, of| !v.is_nan() && agrees(v, of)),
+            Box::new(move |v, of| if v.is_nan() { f64::NAN } else { far(v, of) }),
+        )
     }
     vec![
         d("speed: no clear trend", "speed: max/min", format!("below {CLEAR}"), |v, _| v < CLEAR, |v, _| (v - CLEAR).max(0.0)),

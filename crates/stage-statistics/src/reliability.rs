@@ -388,6 +388,36 @@ mod tests {
         Plan::parse(include_str!("../../../pipeline.toml"), std::path::Path::new("pipeline.toml")).unwrap().reliability
     }
 
+    #[test]
+    fn the_conditional_pf_is_the_share_of_draws_that_fail() {
+        // Given the other variables, P[g <= 0] over R (k = 0) or over IM (k = 5), against the
+        // share of 200 000 draws of that variable with g <= 0 (within 4 standard errors), with
+        // LL above and below zero.
+        let r = Marginal::LogNormal { mean: 3000.0, sd: 300.0 };
+        let im = Marginal::ExtremeI { u: 0.25, beta: 0.12 };
+        let mut rng = ::rng::stream(5, "test", "conditional");
+        let n = 200_000;
+        for (x, k, m) in [
+            ([f64::NAN, 900.0, 300.0, 100.0, 1400.0, 0.3], 0, r),
+            ([2900.0, 900.0, 300.0, 100.0, 1300.0, f64::NAN], 5, im),
+            ([780.0, 900.0, 300.0, 100.0, -400.0, f64::NAN], 5, im),
+        ] {
+            let p = Flexure.conditional_pf(k, &x, &m);
+            let value = m.value_at();
+            let fails = (0..n)
+                .filter(|_| {
+                    let mut y = x;
+                    y[k] = value(::reliability::phi_inv(::rng::uniform(&mut rng).clamp(1e-300, 1.0 - 1e-16)));
+                    Flexure.g(&y) <= 0.0
+                })
+                .count() as f64
+                / n as f64;
+            let se = (p * (1.0 - p) / n as f64).sqrt().max(1e-6);
+            assert!(p > 1e-3 && p < 1.0 - 1e-3, "a case with both outcomes: {p}");
+            assert!((fails - p).abs() < 4.0 * se, "k = {k}, LL = {}: {fails} drawn against {p}", x[4]);
+        }
+    }
+
     fn loads() -> GirderLoads {
         GirderLoads { girder: 5, dead: DeadLoads { dc1: 300.0, dc2: 340.0, dw: 130.0 }, df: 0.33, hl93: hl93_moment(16.76), outside: Vec::new() }
     }

@@ -233,10 +233,15 @@ impl Study {
     }
 
     /// The configuration text with each factor at its value (`values[i]` for factor i; NaN
-    /// leaves a factor at the base).
+    /// leaves a factor at the base). The levels are written first, then the keys, so that a
+    /// relative factor scales the values a level sets (Table 2 per axle, then its tyre damping
+    /// times 0.1), whatever the order of the file.
     pub fn config(&self, values: &[f64]) -> Result<String, String> {
         let mut doc = self.base.clone();
-        for (f, &v) in self.factors.iter().zip(values) {
+        let levels_first = |f: &&StudyFactor| !matches!(f.apply, Apply::Levels(_));
+        let mut order: Vec<(&StudyFactor, f64)> = self.factors.iter().zip(values.iter().copied()).collect();
+        order.sort_by_key(|(f, _)| levels_first(f));
+        for (f, v) in order {
             if !v.is_nan() {
                 apply(&mut doc, &f.apply, v).map_err(|e| format!("factor {:?} = {}: {e}", f.factor.name, f.describe(v)))?;
             }
@@ -387,4 +392,35 @@ fn apply(doc: &mut toml::Value, a: &Apply, v: f64) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn doc() -> toml::Value {
+        toml::from_str("[road]\nbands = 1000\napproach_m = 200.0\n[[axles]]\nc = 2000.0\n[[axles]]\nc = 3000.0\n").unwrap()
+    }
+
+    #[test]
+    fn a_value_is_written_scaled_rounded_or_as_a_level() {
+        let mut d = doc();
+        apply(&mut d, &Apply::Keys { keys: vec!["axles.*.c".into()], relative: true }, 0.5).unwrap();
+        assert_eq!((d["axles"][0]["c"].as_float(), d["axles"][1]["c"].as_float()), (Some(1000.0), Some(1500.0)));
+        apply(&mut d, &Apply::Keys { keys: vec!["road.bands".into()], relative: false }, 316.2).unwrap();
+        assert_eq!(d["road"]["bands"].as_integer(), Some(316), "an integer key stays an integer");
+        apply(&mut d, &Apply::Keys { keys: vec!["road.approach_m".into()], relative: false }, 40.0).unwrap();
+        assert_eq!(d["road"]["approach_m"].as_float(), Some(40.0));
+        let level = LevelSpec {
+            name: "strain".into(),
+            set: [("response.kind".to_string(), toml::Value::from("bottom-strain"))].into(),
+            unset: vec!["road.bands".into()],
+        };
+        apply(&mut d, &Apply::Levels(vec![level]), 0.0).unwrap();
+        assert_eq!(d["response"]["kind"].as_str(), Some("bottom-strain"), "an absent section is made");
+        assert!(d["road"].get("bands").is_none());
+        // Relative on a key the base lacks is refused, naming it.
+        let e = apply(&mut doc(), &Apply::Keys { keys: vec!["road.nothing".into()], relative: true }, 2.0).unwrap_err();
+        assert!(e.contains("road.nothing"), "{e}");
+    }
 }

@@ -39,6 +39,8 @@ const STEP_S: f64 = 0.5e-6;
 /// The other stages of a run on that machine, s, whatever its crossings: the paper run's modes,
 /// profiles, reliability, report and figures take about 8 s cold (README, Performance).
 const OTHER_S: f64 = 8.0;
+/// The cores of the machine those costs were measured on.
+const REFERENCE_CORES: f64 = 2.0;
 
 /// One run of the study.
 pub struct Run {
@@ -68,16 +70,21 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let morris = crate::gsa::morris_design(&factors, study.morris.trajectories, study.morris.levels, study.seed)
         .map_err(|e| usage(format!("{}: [morris]: {e}", a.study.display())))?;
     let keep = study.sobol.as_ref().map_or(0, |s| s.keep.min(factors.len()));
-    // The cost before any run: every point's crossings at the base's steps and the other stages,
-    // as if nothing were cached (what points share costs less), on this machine's cores.
-    let planned =
-        1 + morris.runs() + study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
+    // The cost before any run, on the project's 2-core machine whatever this one is (so a
+    // study file is accepted or refused the same everywhere): each Morris point's own crossings,
+    // the later points' at the most a Morris point has, and the other stages, as if nothing
+    // were cached (what points share costs less).
+    let steps_of = |values: &[f64]| study.config(values).ok().and_then(|t| study.plan(&t).ok()).map(|p| design_steps(&p));
     let base_plan = study.plan(&study.config(&vec![f64::NAN; factors.len()]).map_err(usage)?).map_err(usage)?;
-    let per_run = design_steps(&base_plan);
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
-    let hours = planned as f64 * (per_run * STEP_S / cores + OTHER_S) / 3600.0;
+    let base_steps = design_steps(&base_plan);
+    let morris_steps: Vec<f64> = morris.values().iter().map(|v| steps_of(v).unwrap_or(base_steps)).collect();
+    let most = morris_steps.iter().copied().fold(base_steps, f64::max);
+    let later = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
+    let planned = 1 + morris.runs() + later;
+    let run_s = |steps: f64| steps * STEP_S / REFERENCE_CORES + OTHER_S;
+    let hours = (run_s(base_steps) + morris_steps.iter().map(|&x| run_s(x)).sum::<f64>() + later as f64 * run_s(most)) / 3600.0;
     println!(
-        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all; at most {hours:.2} h on {cores} cores, none cached ({per_run:.3e} steps a run at {} us per step and thread, and {OTHER_S} s of the other stages)",
+        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all; at most {hours:.2} h on {REFERENCE_CORES} cores, none cached (the base {base_steps:.3e} steps, the most {most:.3e}, at {} us per step and thread, and {OTHER_S} s of the other stages a run)",
         a.study.display(),
         factors.len(),
         study.morris.trajectories,
@@ -87,7 +94,7 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     );
     if hours > study.max_hours {
         return Err(usage(format!(
-            "{}: the design's estimated cost, {hours:.2} h ({planned} runs of {per_run:.3e} steps), exceeds max_hours = {} (fewer trajectories or samples, a smaller [design] in the base, or a larger max_hours)",
+            "{}: the design's estimated cost, {hours:.2} h ({planned} runs), exceeds max_hours = {} (fewer trajectories or samples, a smaller [design] in the base, or a larger max_hours)",
             a.study.display(),
             study.max_hours
         )));
@@ -147,16 +154,8 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     runs.extend(morris_runs);
     runs.extend(sobol_runs);
     runs.extend(curve_runs);
-    let out = write::Outputs {
-        stem: &stem,
-        study: &study,
-        runs: &runs,
-        deps: &deps,
-        screening: &screening,
-        kept: &kept,
-        sobol: sobol.as_ref(),
-        wall_s: wall,
-    };
+    println!("{} runs in {wall:.1} s", runs.len());
+    let out = write::Outputs { stem: &stem, study: &study, runs: &runs, deps: &deps, screening: &screening, kept: &kept, sobol: sobol.as_ref() };
     let written = out.write(&env.cli.results_dir, &env.destinations().figures)?;
     for p in written {
         println!("wrote {}", p.display());

@@ -19,7 +19,6 @@ pub struct Outputs<'a> {
     pub screening: &'a Screening,
     pub kept: &'a [usize],
     pub sobol: Option<&'a (SaltelliDesign, Vec<Result<SobolResult, String>>)>,
-    pub wall_s: f64,
 }
 
 impl Outputs<'_> {
@@ -54,11 +53,10 @@ impl Outputs<'_> {
         let mut t = Table::new()
             .with("run", Column::I64((0..r.len() as i64).collect()))
             .with("design", Column::Str(r.iter().map(|x| x.design.to_string()).collect()))
-            .with("error", Column::Str(r.iter().map(|x| x.result.as_ref().err().cloned().unwrap_or_default()).collect()))
-            .with("seconds", Column::F64(r.iter().map(|x| x.result.as_ref().map_or(f64::NAN, |m| m.1.seconds)).collect()))
-            .with("crossings_computed", Column::I64(r.iter().map(|x| x.result.as_ref().map_or(0, |m| m.1.crossings_computed as i64)).collect()));
+            .with("error", Column::Str(r.iter().map(|x| x.result.as_ref().err().cloned().unwrap_or_default()).collect()));
+        // Factor columns are prefixed, so no factor's name meets another column's.
         for (i, f) in self.study.factors.iter().enumerate() {
-            t = t.with(&f.factor.name, Column::F64(r.iter().map(|x| x.values[i]).collect()));
+            t = t.with(&format!("factor: {}", f.factor.name), Column::F64(r.iter().map(|x| x.values[i]).collect()));
         }
         for d in self.deps {
             t = t.with(&d.metric, Column::F64(r.iter().map(|x| x.result.as_ref().map_or(f64::NAN, |m| value(&m.0, &d.metric).0)).collect()));
@@ -146,11 +144,10 @@ impl Outputs<'_> {
         let _ = writeln!(w, "# {}\n", st.title);
         let _ = writeln!(
             w,
-            "Written by `repro study {}` (seed {}): {} runs on one cache in {:.0} s ({} completed); `results/{s}_runs.parquet` has every run, `results/{s}_indices.parquet` every index, the figures `{s}_morris`, `{s}_sobol`, `{s}_curves` the same.\n",
+            "Written by `repro study {}` (seed {}): {} runs on one cache ({} completed); `results/{s}_runs.parquet` has every run, `results/{s}_indices.parquet` every index, the figures `{s}_morris`, `{s}_sobol`, `{s}_curves` the same. The times are what the command prints, not kept here, so a rerun from the cache writes the same bytes.\n",
             st.path.display(),
             st.seed,
             self.runs.len(),
-            self.wall_s,
             ok,
             s = self.stem
         );
