@@ -50,23 +50,9 @@ pub fn resample(n: usize, rng: &mut impl Rng) -> Vec<usize> {
     (0..n).map(|_| ((rng::uniform(rng) * n as f64) as usize).min(n.saturating_sub(1))).collect()
 }
 
-/// The type-7 quantile of sorted values (linear interpolation between order statistics,
-/// h = (n − 1) p); NaN when there are none.
-pub fn quantile(sorted: &[f64], p: f64) -> f64 {
-    match sorted.len() {
-        0 => f64::NAN,
-        n => {
-            let h = (n - 1) as f64 * p.clamp(0.0, 1.0);
-            let i = h.floor() as usize;
-            let f = h - i as f64;
-            if i + 1 >= n || f == 0.0 {
-                sorted[i.min(n - 1)]
-            } else {
-                sorted[i] + f * (sorted[i + 1] - sorted[i])
-            }
-        }
-    }
-}
+/// The type-7 quantile of sorted values: the statistics crate's, one definition for the
+/// project's bootstraps.
+pub use stats::bootstrap::quantile;
 
 /// The central `level` percentile interval of the values, NaNs (resamples on which the
 /// statistic is undefined) left out; (NaN, NaN) when none is left.
