@@ -311,7 +311,7 @@ fn describe(apply: &Apply, v: f64) -> String {
 }
 
 /// The unit coordinate of value `v` on the factor's range (NaN off it).
-fn unit(f: &Factor, v: f64) -> f64 {
+pub(super) fn unit(f: &Factor, v: f64) -> f64 {
     let u = match f.scale {
         Scale::Log if v > 0.0 => (v.ln() - f.lo.ln()) / (f.hi.ln() - f.lo.ln()),
         Scale::Log => f64::NAN,

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::analysis::{value, Departure, Screening};
 use super::evaluate::interval;
-use super::file::Study;
+use super::file::{unit, Study};
 use super::Run;
 use crate::engine::{Column, Table};
 use crate::gsa::{SaltelliDesign, SobolResult};
@@ -393,13 +393,5 @@ impl Outputs<'_> {
                 }
             })
             .collect()
-    }
-}
-
-/// A factor's value as its position on the range, 0 to 1 (log-spaced for a log scale).
-fn unit(f: &crate::gsa::Factor, v: f64) -> f64 {
-    match f.scale {
-        crate::gsa::Scale::Log => (v.ln() - f.lo.ln()) / (f.hi.ln() - f.lo.ln()),
-        _ => (v - f.lo) / (f.hi - f.lo),
     }
 }
