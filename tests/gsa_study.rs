@@ -140,3 +140,43 @@ fn the_committed_factor_list_passes_its_own_checks() {
     assert_eq!(o.status.code(), Some(0), "{out}");
     assert!(out.contains("20 factors") && out.contains("Morris 10 trajectories"), "{out}");
 }
+
+/// The trajectories' estimated costs of a one-factor study on the paper's design (`--check`
+/// only: nothing runs), s on the reference machine.
+fn trajectory_estimates(d: &Dir, name: &str, factor: &str) -> Vec<f64> {
+    let base = format!("{}/pipeline.toml", env!("CARGO_MANIFEST_DIR"));
+    d.write(&format!("{name}.toml"), &format!("base = \"{base}\"\nseed = 5\nmax_hours = 10.0\n[morris]\ntrajectories = 4\n{factor}"));
+    let o = d.run(&["study", &format!("{name}.toml"), "--check"]);
+    assert_eq!(o.code(), 0, "{name}: {}", o.all());
+    let line = o.stdout().lines().find(|l| l.contains("trajectories' estimates")).map(str::to_string).unwrap_or_default();
+    line.rsplit(": ").next().unwrap_or("").split(", ").filter_map(|v| v.parse().ok()).collect()
+}
+
+#[test]
+fn the_cost_model_charges_a_point_only_the_stages_its_factor_moves() {
+    // The engine's view: a factor read only by the statistics reruns the statistics; one read by
+    // the crossings reruns them; one that selects another response adds the response stage's
+    // pass over every crossing. A value seen before costs nothing again.
+    let d = Dir::new(&reduced());
+    let statistics = trajectory_estimates(
+        &d,
+        "fit",
+        "[[factor]]\nname = \"fit\"\nlevels = [{ name = \"moments\", set = { \"statistics.fit\" = \"moments\" } }, { name = \"ml\", set = { \"statistics.fit\" = \"maximum-likelihood\" } }]\nsource = \"t\"\n",
+    );
+    let crossings =
+        trajectory_estimates(&d, "damping", "[[factor]]\nname = \"d\"\nkeys = [\"coupled.damping_ratio\"]\nlo = 0.01\nhi = 0.04\nsource = \"t\"\n");
+    let response = trajectory_estimates(
+        &d,
+        "response",
+        "[[factor]]\nname = \"r\"\nlevels = [{ name = \"strain\", set = { \"response.kind\" = \"bottom-strain\" } }, { name = \"peak\", set = { \"response.kind\" = \"peak-deflection\" } }]\nsource = \"t\"\n",
+    );
+    assert!(statistics.len() == 4 && crossings.len() == 4 && response.len() == 4, "{statistics:?} {crossings:?} {response:?}");
+    let sum = |v: &[f64]| v.iter().sum::<f64>();
+    // The fit's one new level: the statistics stages once (about 2.7 s), then nothing.
+    assert!(sum(&statistics) > 1.0 && sum(&statistics) <= 4.0 && statistics[1..].iter().all(|&s| s == 0.0), "{statistics:?}");
+    // Four new dampings (the two ends and two inner levels), each the crossings again.
+    assert!(sum(&crossings) / 4.0 > 5.0 * sum(&statistics), "{crossings:?} against {statistics:?}");
+    // Two new responses in the first trajectory, each a pass over the crossings (the coupled
+    // stage's is shared with the base).
+    assert!(response[0] > 4.0 * sum(&statistics) && response[1..].iter().all(|&s| s == 0.0), "{response:?} against {statistics:?}");
+}

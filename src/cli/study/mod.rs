@@ -12,6 +12,7 @@
 //! recorded with its error and the estimators use the others (they say how many).
 
 mod analysis;
+mod cost;
 mod evaluate;
 mod file;
 mod write;
@@ -32,15 +33,6 @@ pub struct Args {
     #[arg(long)]
     check: bool,
 }
-
-/// Cost of one RK4 step of the coupled stage per thread, s: the paper run's 27 s of thread time
-/// for 6.8e7 steps on this project's 2-core machine (README, Performance), rounded up.
-const STEP_S: f64 = 0.5e-6;
-/// The other stages of a run on that machine, s, whatever its crossings: the paper run's modes,
-/// profiles, reliability, report and figures take about 8 s cold (README, Performance).
-const OTHER_S: f64 = 8.0;
-/// The cores of the machine those costs were measured on.
-const REFERENCE_CORES: f64 = 2.0;
 
 /// One run of the study.
 pub struct Run {
@@ -70,27 +62,54 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let morris = crate::gsa::morris_design(&factors, study.morris.trajectories, study.morris.levels, study.seed)
         .map_err(|e| usage(format!("{}: [morris]: {e}", a.study.display())))?;
     let keep = study.sobol.as_ref().map_or(0, |s| s.keep.min(factors.len()));
-    // The cost before any run, on the project's 2-core machine whatever this one is (so a
-    // study file is accepted or refused the same everywhere): each Morris point's own crossings,
-    // the later points' at the most a Morris point has, and the other stages, as if nothing
-    // were cached (what points share costs less).
-    let steps_of = |values: &[f64]| study.config(values).ok().and_then(|t| study.plan(&t).ok()).map(|p| design_steps(&p));
+    // The cost before any run, on the project's 2-core reference machine whatever this one is
+    // (so a study file is accepted or refused the same everywhere), as if nothing were cached:
+    // each Morris point the stages no earlier point computed (`cost`), and each later point,
+    // whose factors screening picks, all its stages at the costliest Morris point's price.
+    let plan_of = |values: &[f64]| study.config(values).ok().and_then(|t| study.plan(&t).ok());
     let base_plan = study.plan(&study.config(&vec![f64::NAN; factors.len()]).map_err(usage)?).map_err(usage)?;
-    let base_steps = design_steps(&base_plan);
-    let morris_steps: Vec<f64> = morris.values().iter().map(|v| steps_of(v).unwrap_or(base_steps)).collect();
-    let most = morris_steps.iter().copied().fold(base_steps, f64::max);
+    let mut ledger = cost::Ledger::new(&env.pipeline);
+    let base_s = ledger.add(&base_plan).0;
+    let (mut trajectory_s, mut most, mut full) = (Vec::new(), base_s, Vec::new());
+    let per = factors.len() + 1;
+    for (i, v) in morris.values().iter().enumerate() {
+        let Some(p) = plan_of(v) else { continue };
+        if i % per == 0 {
+            trajectory_s.push(0.0);
+        }
+        if let Some(t) = trajectory_s.last_mut() {
+            *t += ledger.add(&p).0;
+        }
+        full.push(cost::Ledger::new(&env.pipeline).add(&p).0);
+        most = most.max(full[full.len() - 1]);
+    }
     let later = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
     let planned = 1 + morris.runs() + later;
-    let run_s = |steps: f64| steps * STEP_S / REFERENCE_CORES + OTHER_S;
-    let hours = (run_s(base_steps) + morris_steps.iter().map(|&x| run_s(x)).sum::<f64>() + later as f64 * run_s(most)) / 3600.0;
+    let on = |nodes: usize| (base_s + cost::makespan(&trajectory_s, nodes) + cost::makespan(&vec![most; later], nodes)) / 3600.0;
+    let hours = on(1);
     println!(
-        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all; at most {hours:.2} h on {REFERENCE_CORES} cores, none cached (the base {base_steps:.3e} steps, the most {most:.3e}, at {} us per step and thread, and {OTHER_S} s of the other stages a run)",
+        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all. Estimated on the {}-core reference machine, none cached: the base {base_s:.0} s, the Morris trajectories {:.2} h ({:.0}-{:.0} s each), the Sobol' and curve runs at most {:.2} h ({later} at the costliest point's {most:.0} s); in all at most {hours:.2} h on one such machine, {:.2} h on 2, {:.2} h on 4, {:.2} h on 8 (trajectories and later runs spread over the nodes, one phase after the other)",
         a.study.display(),
         factors.len(),
         study.morris.trajectories,
         morris.runs(),
         planned,
-        STEP_S * 1e6
+        cost::REFERENCE_CORES,
+        trajectory_s.iter().sum::<f64>() / 3600.0,
+        trajectory_s.iter().copied().fold(f64::INFINITY, f64::min),
+        trajectory_s.iter().copied().fold(0.0, f64::max),
+        later as f64 * most / 3600.0,
+        on(2),
+        on(4),
+        on(8),
+    );
+    let each: Vec<String> = trajectory_s.iter().map(|t| format!("{t:.1}")).collect();
+    println!("  the Morris trajectories' estimates, s: {}", each.join(", "));
+    let typical = full.iter().sum::<f64>() / full.len().max(1) as f64;
+    println!(
+        "  the Sobol' and curve runs at a Morris point's mean price ({typical:.0} s, all its stages): {:.2} h, in all {:.2} h on one machine",
+        later as f64 * typical / 3600.0,
+        (base_s + trajectory_s.iter().sum::<f64>() + later as f64 * typical) / 3600.0
     );
     if hours > study.max_hours {
         return Err(usage(format!(
@@ -106,10 +125,14 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
         return Ok(0);
     }
     let t0 = std::time::Instant::now();
+    // Each point's estimate beside its measured time, as the cost model would have it here.
+    let live = std::cell::RefCell::new(cost::Ledger::new(&env.pipeline));
     let point = |design: &'static str, values: Vec<f64>| -> Run {
-        let result = study.config(&values).and_then(|t| study.plan(&t)).and_then(|plan| evaluate::evaluate(&env.pipeline, &env.store, &plan));
+        let plan = study.config(&values).and_then(|t| study.plan(&t));
+        let est = plan.as_ref().map_or(0.0, |p| live.borrow_mut().add(p).0);
+        let result = plan.and_then(|plan| evaluate::evaluate(&env.pipeline, &env.store, &plan));
         match &result {
-            Ok((_, c)) => println!("{design:<7} {:>6.1} s  {}", c.seconds, describe(&study, &values)),
+            Ok((_, c)) => println!("{design:<7} {:>6.1} s (estimated {est:.0} s)  {}", c.seconds, describe(&study, &values)),
             Err(e) => println!("{design:<7} failed  {}: {e}", describe(&study, &values)),
         }
         Run { design, values, result }
@@ -175,16 +198,4 @@ fn describe(study: &Study, values: &[f64]) -> String {
     } else {
         v.join(", ")
     }
-}
-
-/// The RK4 steps of a plan's crossings (the configuration's own estimate, before the modes).
-fn design_steps(p: &crate::plan::Plan) -> f64 {
-    crate::plan::limits::design_steps(
-        &p.design,
-        &p.bridges,
-        &p.road,
-        p.vehicle.truck.model().length_m(),
-        p.coupled.dt_s,
-        p.coupled.free_vibration_periods,
-    )
 }
