@@ -40,12 +40,24 @@ fn study(extra: &str) -> String {
 #[test]
 fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
     let d = Dir::new(&reduced());
-    d.write("small.toml", &study("[sobol]\nsamples = 2\nkeep = 2\n[curves]\npoints = 3\n"));
+    d.write("small.toml", &study("[sobol]\nsamples = 2\nkeep = 2\n[curves]\npoints = 3\n[nearest]\nevaluations = 3\nconfig = \"nearest.toml\"\n"));
     let o = d.run(&["study", "small.toml"]);
     assert_eq!(o.code(), 0, "{}", o.all());
-    // 1 base + 2 trajectories of 4 points; Sobol' N (k + 2) = 2 x 4 on the 2 kept; 2 x 3 curve points.
-    let runs = polars_height(&d.read("results/small_runs.parquet"));
-    assert_eq!(runs, 1 + 8 + 8 + 6, "{}", o.all());
+    // 1 base + 2 trajectories of 4 points; Sobol' N (k + 2) = 2 x 4 on the 2 kept; 2 x 3 curve
+    // points; then the search's new points, at most 3.
+    let t = repro::engine::Table::from_parquet(&d.read("results/small_runs.parquet")).unwrap();
+    let designs = t.strs("design").unwrap().to_vec();
+    let searched = designs.iter().filter(|x| *x == "nearest").count();
+    assert!(designs.len() == 1 + 8 + 8 + 6 + searched && (1..=3).contains(&searched), "{designs:?}\n{}", o.all());
+    // The nearest configuration: written under its own name, a configuration the checks accept,
+    // run fully, and no farther from the paper than the base (the base is a candidate).
+    let dist = t.f64s("distance to the paper").unwrap().to_vec();
+    assert!(dist[0].is_finite() && dist.iter().all(|x| !x.is_finite() || *x >= 0.0), "{dist:?}");
+    let config = String::from_utf8(d.read("nearest.toml")).unwrap();
+    assert!(config.starts_with("# The configuration nearest the paper"), "{config}");
+    let s = d.run(&["--config", "nearest.toml", "--results-dir", "results/paper-nearest", "status"]);
+    assert_eq!(s.code(), 0, "{}", s.all());
+    assert!(!d.read("results/paper-nearest/REPORT.md").is_empty());
     let md = String::from_utf8(d.read("results/SMALL.md")).unwrap();
     for part in [
         "## Screening (Morris: 2 trajectories",
@@ -53,6 +65,9 @@ fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
         "## Response curves",
         "| tyre law | unilateral to linear |",
         "reproduction checks that agree",
+        "## The configuration nearest the paper",
+        "| Tables 3-6, verdict by verdict |",
+        "How unique it is: ",
     ] {
         assert!(md.contains(part), "{part}:\n{md}");
     }
@@ -60,16 +75,19 @@ fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
         assert!(!d.read(&format!("figures/{f}.png")).is_empty() && !d.read(&format!("figures/{f}.svg")).is_empty(), "{f}");
     }
     // Same seed, same design, same bytes (the second time from the cache).
-    let names = ["results/small_indices.parquet", "results/small_runs.parquet", "results/SMALL.md", "figures/small_curves.svg"];
+    let names = [
+        "results/small_indices.parquet",
+        "results/small_runs.parquet",
+        "results/SMALL.md",
+        "figures/small_curves.svg",
+        "nearest.toml",
+        "results/paper-nearest/REPORT.md",
+    ];
     let first: Vec<Vec<u8>> = names.iter().map(|n| d.read(n)).collect();
     assert_eq!(d.run(&["study", "small.toml"]).code(), 0);
     for (n, f) in names.iter().zip(&first) {
         assert_eq!(&d.read(n), f, "{n} of a rerun differs");
     }
-}
-
-fn polars_height(bytes: &[u8]) -> usize {
-    repro::engine::Table::from_parquet(bytes).unwrap().height()
 }
 
 #[test]

@@ -26,6 +26,10 @@ pub struct Cost {
 /// The name of the agreement metric (its count out of the checks is in the name).
 pub const AGREEING: &str = "reproduction checks that agree";
 
+/// The name of the verdict-by-verdict metric of the paper's Tables 3-6 (the distance to the
+/// paper's tables that `nearest` minimises).
+pub const TABLES: &str = "Tables 3-6: mean verdict rank (0 every check agrees, 1 every check differs)";
+
 /// The metrics with a bootstrap interval in the report's `bootstrap.parquet` (the main group,
 /// both load cases, every speed and class): the metric's prefix and its statistic; a count's
 /// interval is the fraction's times the count it is out of.
@@ -72,6 +76,16 @@ pub fn evaluate(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan) -> Result
     let reproduction = (0..v.height()).filter(|&i| kind[i] == "reproduction").count();
     let agree = (0..v.height()).filter(|&i| kind[i] == "reproduction" && verdict[i] == "agrees").count();
     m.push((format!("{AGREEING} (of {reproduction})"), agree as f64));
+    // Each check of Tables 3-6 by its verdict's rank, best first: agrees 0, consistent 1/3,
+    // inconclusive 2/3, differs 1.
+    let source = v.strs(ver::SOURCE).map_err(|e| e.to_string())?;
+    let order = crate::stage_statistics::check::Verdict::REPRODUCTION;
+    let ranks: Vec<f64> = (0..v.height())
+        .filter(|&i| kind[i] == "reproduction" && ["Table 3", "Table 4", "Table 5", "Table 6"].iter().any(|t| source[i].starts_with(t)))
+        .filter_map(|i| order.iter().position(|o| o.name() == verdict[i]))
+        .map(|r| r as f64 / (order.len() - 1) as f64)
+        .collect();
+    m.push((TABLES.to_string(), if ranks.is_empty() { f64::NAN } else { ranks.iter().sum::<f64>() / ranks.len() as f64 }));
     // The intervals, as "<metric> lo" and "<metric> hi".
     let b = tables.get("bootstrap").ok_or("the run wrote no bootstrap table")?;
     let e = |e: crate::engine::table::TableError| e.to_string();

@@ -15,6 +15,11 @@
 //! keep = 8
 //! [curves]                         # optional: each kept factor along its range, others at base
 //! points = 7
+//! [nearest]                        # optional: the configuration nearest the paper (nearest.rs)
+//! evaluations = 24                 # new points the search may run
+//! config = "paper-nearest.toml"    # written beside the study file, then run fully into
+//! results = "paper-nearest"        # this folder of the results directory
+//! within = 0.1                     # report the configurations this near the optimum
 //! [[factor]]
 //! name = "approach"
 //! keys = ["road.approach_m"]      # dotted keys, "*" for every entry of an array
@@ -51,6 +56,7 @@ struct StudyFile {
     morris: MorrisSpec,
     sobol: Option<SobolSpec>,
     curves: Option<CurveSpec>,
+    nearest: Option<NearestSpec>,
     #[serde(default)]
     factor: Vec<FactorSpec>,
 }
@@ -90,6 +96,37 @@ pub struct CurveSpec {
     pub points: usize,
 }
 
+/// The search for the configuration nearest the paper (`nearest.rs`).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NearestSpec {
+    /// New points the search may run.
+    #[serde(default = "twenty_four")]
+    pub evaluations: usize,
+    /// The configuration it writes, relative to the study file.
+    #[serde(default = "nearest_config")]
+    pub config: PathBuf,
+    /// The folder of its full run, inside the results directory.
+    #[serde(default = "nearest_results")]
+    pub results: String,
+    /// The other configurations reported as nearly as near: within this share of the way from
+    /// the base's distance to the optimum's.
+    #[serde(default = "a_tenth")]
+    pub within: f64,
+}
+
+fn twenty_four() -> usize {
+    24
+}
+fn nearest_config() -> PathBuf {
+    PathBuf::from("paper-nearest.toml")
+}
+fn nearest_results() -> String {
+    "paper-nearest".into()
+}
+fn a_tenth() -> f64 {
+    0.1
+}
 fn four() -> usize {
     4
 }
@@ -172,6 +209,7 @@ pub struct Study {
     pub morris: MorrisSpec,
     pub sobol: Option<SobolSpec>,
     pub curves: Option<CurveSpec>,
+    pub nearest: Option<NearestSpec>,
     pub factors: Vec<StudyFactor>,
     /// The base configuration, composed (every key its file gives), and where it is.
     pub base: toml::Value,
@@ -207,6 +245,18 @@ impl Study {
                 return Err(at(&format!("[curves] points = {}: need at least 2", c.points)));
             }
         }
+        if let Some(n) = &file.nearest {
+            let name_ok = !n.results.is_empty() && n.results.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            if !name_ok || n.evaluations == 0 || !(n.within >= 0.0 && n.within <= 1.0) {
+                return Err(at(&format!(
+                    "[nearest] evaluations = {}, results = {:?}, within = {}: need evaluations >= 1, results a folder name of letters, digits, '-' or '_', and within in [0, 1]",
+                    n.evaluations, n.results, n.within
+                )));
+            }
+            if n.config.extension().and_then(|e| e.to_str()) != Some("toml") {
+                return Err(at(&format!("[nearest] config = {:?}: must name a .toml file", n.config)));
+            }
+        }
         if !(file.morris.level > 0.0 && file.morris.level < 1.0) || file.morris.resamples == 0 {
             return Err(at(&format!(
                 "[morris] level = {}, resamples = {}: need a level in (0, 1) and resamples >= 1",
@@ -226,6 +276,7 @@ impl Study {
             morris: file.morris,
             sobol: file.sobol,
             curves: file.curves,
+            nearest: file.nearest,
             factors,
             base,
             base_path,

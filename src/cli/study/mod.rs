@@ -15,6 +15,7 @@ mod analysis;
 mod cost;
 mod evaluate;
 mod file;
+mod nearest;
 mod write;
 
 use std::path::PathBuf;
@@ -83,12 +84,14 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
         full.push(cost::Ledger::new(&env.pipeline).add(&p).0);
         most = most.max(full[full.len() - 1]);
     }
-    let later = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
+    let later = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2))
+        + study.curves.as_ref().map_or(0, |c| c.points * keep)
+        + study.nearest.as_ref().map_or(0, |n| n.evaluations + 1);
     let planned = 1 + morris.runs() + later;
     let on = |nodes: usize| (base_s + cost::makespan(&trajectory_s, nodes) + cost::makespan(&vec![most; later], nodes)) / 3600.0;
     let hours = on(1);
     println!(
-        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all. Estimated on the {}-core reference machine, none cached: the base {base_s:.0} s, the Morris trajectories {:.2} h ({:.0}-{:.0} s each), the Sobol' and curve runs at most {:.2} h ({later} at the costliest point's {most:.0} s); in all at most {hours:.2} h on one such machine, {:.2} h on 2, {:.2} h on 4, {:.2} h on 8 (trajectories and later runs spread over the nodes, one phase after the other)",
+        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all. Estimated on the {}-core reference machine, none cached: the base {base_s:.0} s, the Morris trajectories {:.2} h ({:.0}-{:.0} s each), the later runs (Sobol', curves, the search nearest the paper and its full run) at most {:.2} h ({later} at the costliest point's {most:.0} s); in all at most {hours:.2} h on one such machine, {:.2} h on 2, {:.2} h on 4, {:.2} h on 8 (trajectories and later runs spread over the nodes, one phase after the other)",
         a.study.display(),
         factors.len(),
         study.morris.trajectories,
@@ -107,7 +110,7 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     println!("  the Morris trajectories' estimates, s: {}", each.join(", "));
     let typical = full.iter().sum::<f64>() / full.len().max(1) as f64;
     println!(
-        "  the Sobol' and curve runs at a Morris point's mean price ({typical:.0} s, all its stages): {:.2} h, in all {:.2} h on one machine",
+        "  the later runs at a Morris point's mean price ({typical:.0} s, all its stages): {:.2} h, in all {:.2} h on one machine",
         later as f64 * typical / 3600.0,
         (base_s + trajectory_s.iter().sum::<f64>() + later as f64 * typical) / 3600.0
     );
@@ -172,21 +175,47 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
             }
         }
     }
-    let wall = t0.elapsed().as_secs_f64();
     let mut runs = vec![base];
     runs.extend(morris_runs);
     runs.extend(sobol_runs);
     runs.extend(curve_runs);
+    // The configuration nearest the paper, over the kept factors.
+    // (Without [sobol], the factors screening keeps at most 8 of.)
+    let pool = if kept.is_empty() { screening.kept(factors.len(), 8) } else { kept.clone() };
+    let nearest = match &study.nearest {
+        Some(n) if !pool.is_empty() => {
+            let found = nearest::search(&study, &pool, &runs, &base_metrics, &deps, n.evaluations, &|v| point("nearest", v));
+            let evaluated = found.len();
+            runs.extend(found);
+            nearest::optimum(&study, n, &pool, &runs, &base_metrics, &deps, evaluated)
+        }
+        _ => None,
+    };
+    let wall = t0.elapsed().as_secs_f64();
     println!("{} runs in {wall:.1} s", runs.len());
-    let out = write::Outputs { stem: &stem, study: &study, runs: &runs, deps: &deps, screening: &screening, kept: &kept, sobol: sobol.as_ref() };
+    let out = write::Outputs {
+        stem: &stem,
+        study: &study,
+        runs: &runs,
+        deps: &deps,
+        screening: &screening,
+        kept: &kept,
+        sobol: sobol.as_ref(),
+        nearest: nearest.as_ref(),
+        base: &base_metrics,
+    };
     let written = out.write(&env.cli.results_dir, &env.destinations().figures)?;
     for p in written {
         println!("wrote {}", p.display());
     }
+    let mut code = if runs.iter().all(|r| r.result.is_ok()) { 0 } else { 1 };
+    if let Some(n) = &nearest {
+        code = code.max(nearest::publish(env, n)?);
+    }
     if let Some(p) = crate::site::write(&env.cli.results_dir, &env.destinations().figures)? {
         println!("wrote {}", p.display());
     }
-    Ok(if runs.iter().all(|r| r.result.is_ok()) { 0 } else { 1 })
+    Ok(code)
 }
 
 /// A design point in words: the factors away from the base.

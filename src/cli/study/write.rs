@@ -4,8 +4,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::analysis::{value, Departure, Screening};
-use super::evaluate::interval;
+use super::evaluate::{interval, Metrics, AGREEING};
 use super::file::{unit, Study};
+use super::nearest::Nearest;
 use super::Run;
 use crate::engine::{Column, Table};
 use crate::gsa::{SaltelliDesign, SobolResult};
@@ -19,6 +20,9 @@ pub struct Outputs<'a> {
     pub screening: &'a Screening,
     pub kept: &'a [usize],
     pub sobol: Option<&'a (SaltelliDesign, Vec<Result<SobolResult, String>>)>,
+    pub nearest: Option<&'a Nearest>,
+    /// The base run's metrics (the distance to the paper is relative to them).
+    pub base: &'a Metrics,
 }
 
 impl Outputs<'_> {
@@ -58,6 +62,8 @@ impl Outputs<'_> {
         for (i, f) in self.study.factors.iter().enumerate() {
             t = t.with(&format!("factor: {}", f.factor.name), Column::F64(r.iter().map(|x| x.values[i]).collect()));
         }
+        let dist = |x: &Run| x.result.as_ref().map_or(f64::NAN, |m| super::nearest::distance(&m.0, self.base, self.deps));
+        t = t.with("distance to the paper", Column::F64(r.iter().map(dist).collect()));
         for d in self.deps {
             t = t.with(&d.metric, Column::F64(r.iter().map(|x| x.result.as_ref().map_or(f64::NAN, |m| value(&m.0, &d.metric).0)).collect()));
             let ci: Vec<(f64, f64)> = r.iter().map(|x| x.result.as_ref().map_or((f64::NAN, f64::NAN), |m| interval(&m.0, &d.metric))).collect();
@@ -269,12 +275,76 @@ impl Outputs<'_> {
                 let _ = writeln!(w);
             }
         }
+        if let Some(n) = self.nearest {
+            self.nearest_section(w, n);
+        }
         for (k, r) in self.runs.iter().enumerate() {
             if let Err(e) = &r.result {
                 let _ = writeln!(w, "Run {k} ({}) failed: {e}\n", r.design);
             }
         }
         s
+    }
+
+    /// The configuration nearest the paper: the search, the factors' values, the distance term
+    /// by term, the agreements against the base, and the runs nearly as near.
+    fn nearest_section(&self, w: &mut String, n: &Nearest) {
+        let st = self.study;
+        let (d, d0) = (n.distance(), n.base_distance());
+        let _ = writeln!(
+            w,
+            "## The configuration nearest the paper\n\nA seeded search over the {} factors screening keeps, within their ranges, for the smallest distance to the paper's published statements ({} new points; `nearest.rs` gives the method). Run {} is the nearest: distance **{}** against the base's {}. It is written to `{}` and run fully into `results/{}/` (its REPORT.md); it is a reading, not the default.\n",
+            n.factors.len(),
+            n.evaluated,
+            n.run,
+            crate::plot::tick(d),
+            crate::plot::tick(d0),
+            n.config.display(),
+            n.results
+        );
+        let _ = writeln!(w, "| factor | the base | the nearest |\n|---|---|---|");
+        for &i in &n.factors {
+            let f = &st.factors[i];
+            let base = if f.base_u.is_nan() { "the base's".to_string() } else { f.describe(f.factor.value(f.base_u)) };
+            let v = if n.values[i].is_nan() { base.clone() } else { f.describe(n.values[i]) };
+            let _ = writeln!(w, "| {} | {base} | {v} |", f.factor.name);
+        }
+        let _ = writeln!(w, "\nThe distance, term by term (each 0 on the paper's side; a statement's term is its distance from the paper over the base's, so 1 at a base off the paper's side):\n\n| term | the base | the nearest |\n|---|---|---|");
+        for ((name, b), (_, v)) in n.base_terms.iter().zip(&n.terms) {
+            let left = if *v == 0.0 { " (reached)" } else { " (remains)" };
+            let _ = writeln!(w, "| {name} | {} | {}{left} |", crate::plot::tick(*b), crate::plot::tick(*v));
+        }
+        let _ = writeln!(w, "| **sum** | {} | {} |\n", crate::plot::tick(d0), crate::plot::tick(d));
+        if let Some(Ok((m, _))) = self.runs.get(n.run).map(|r| &r.result) {
+            let _ = writeln!(
+                w,
+                "Against the base, every departure of the study:\n\n| departure | the paper | the base | the nearest |\n|---|---|---|---|"
+            );
+            for dp in self.deps {
+                let (b, v) = (value(self.base, &dp.metric).0, value(m, &dp.metric).0);
+                let _ = writeln!(w, "| {} | {} | {} | {} |", dp.what, dp.paper, crate::plot::tick(b), crate::plot::tick(v));
+            }
+            let agree = |x: &Metrics| x.iter().find(|(k, _)| k.starts_with(AGREEING)).map_or(f64::NAN, |x| x.1);
+            let _ = writeln!(w, "\nReproduction checks that agree: {} at the base, {} at the nearest.\n", agree(self.base), agree(m));
+        }
+        let _ = writeln!(
+            w,
+            "How unique it is: {} other run{} that move only these factors lie at a distance of at most {} (at least {} of the way from the base's {} to the optimum's {}){}",
+            n.near.len(),
+            if n.near.len() == 1 { "" } else { "s" },
+            crate::plot::tick(n.limit),
+            crate::plot::tick(1.0 - n.within),
+            crate::plot::tick(d0),
+            crate::plot::tick(d),
+            if n.near.is_empty() { ".\n" } else { ":\n" }
+        );
+        for &(i, x) in &n.near {
+            let _ =
+                writeln!(w, "- run {i} ({}), distance {}: {}", self.runs[i].design, crate::plot::tick(x), super::describe(st, &self.runs[i].values));
+        }
+        if !n.near.is_empty() {
+            let _ = writeln!(w);
+        }
     }
 
     /// Per departure: mu* of every factor with its interval, sigma, and the threshold.
