@@ -198,3 +198,63 @@ fn the_cost_model_charges_a_point_only_the_stages_its_factor_moves() {
     // stage's is shared with the base).
     assert!(response[0] > 4.0 * sum(&statistics) && response[1..].iter().all(|&s| s == 0.0), "{response:?} against {statistics:?}");
 }
+
+/// Every file under `dir`, with its bytes (for "the assembly adds no cache entry").
+fn entries(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn a_study_run_as_tasks_of_two_phases_assembles_to_the_same_bytes() {
+    // As `repro slurm --study` runs it: the Morris phase in 2 tasks, the later phase in 2 tasks,
+    // then the assembly, which finds every point cached (it adds no cache entry) and writes
+    // what one process writes.
+    let spec = study("[sobol]\nsamples = 2\nkeep = 2\n[curves]\npoints = 3\n");
+    let one = Dir::new(&reduced());
+    one.write("small.toml", &spec);
+    assert_eq!(one.run(&["study", "small.toml"]).code(), 0);
+    let d = Dir::new(&reduced());
+    d.write("small.toml", &spec);
+    for (phase, total) in [("morris", 1 + 8), ("later", 8 + 6)] {
+        let mut counts = Vec::new();
+        for task in ["1/2", "2/2"] {
+            let o = d.run(&["study", "small.toml", "--phase", phase, "--task", task]);
+            assert_eq!(o.code(), 0, "{phase} {task}: {}", o.all());
+            let said = format!("task {task} of the {phase} phase: ");
+            let line = o.stdout().lines().find(|l| l.starts_with(&said)).map(str::to_string).unwrap_or_default();
+            counts.push(line.trim_start_matches(&said).split(' ').next().and_then(|n| n.parse::<usize>().ok()).unwrap_or(0));
+            assert!(!d.path().join("results").exists(), "a task writes no output");
+        }
+        // The tasks share the phase's points out (the later phase's tasks read every Morris
+        // point from the cache as well; only their own Sobol' and curve points count).
+        assert!(counts.iter().sum::<usize>() == total && counts.iter().all(|&c| c > 0 && c < total), "{phase}: {counts:?}");
+    }
+    let cached = || ["stages", "cases", "objects"].iter().flat_map(|c| entries(&d.path().join("cache").join(c))).collect::<Vec<_>>();
+    let before = cached();
+    assert!(!before.is_empty());
+    let o = d.run(&["study", "small.toml"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert_eq!(cached(), before, "the assembly computed a point");
+    for n in ["results/small_indices.parquet", "results/small_runs.parquet", "results/SMALL.md", "figures/small_curves.svg"] {
+        assert_eq!(d.read(n), one.read(n), "{n}");
+    }
+    // A phase without its task, or a task that is not K/N, is refused.
+    for (args, says) in [(vec!["--phase", "morris"], "--task"), (vec!["--phase", "later", "--task", "3/2"], "3/2")] {
+        let o = d.run(&[&["study", "small.toml"][..], &args].concat());
+        assert_eq!(o.code(), 2, "{args:?}: {}", o.all());
+        assert!(o.all().contains(says), "{args:?}: {}", o.all());
+    }
+}

@@ -279,3 +279,52 @@ fn a_writer_killed_before_its_rename_leaves_nothing_visible() {
     store.put_case("coupled", &key, "c", serde_json::json!([1.5])).unwrap();
     assert!(matches!(store.get_case("coupled", &key), Lookup::Hit(_)));
 }
+
+#[cfg(unix)]
+#[test]
+fn slurm_runs_a_study_as_two_arrays_and_an_assembly() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = Dir::new(&reduced());
+    d.write(
+        "small.toml",
+        "base = \"pipeline.toml\"\n[morris]\ntrajectories = 2\n[[factor]]\nname = \"d\"\nkeys = [\"coupled.damping_ratio\"]\nlo = 0.01\nhi = 0.04\nsource = \"t\"\n",
+    );
+    let o = d.run(&["slurm", "--study", "small.toml", "--shards", "3", "--out", "jobs"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    let root = std::fs::canonicalize(d.path()).unwrap();
+    let read = |n: &str| std::fs::read_to_string(d.path().join("jobs").join(n)).unwrap();
+    let (morris, later, assemble) = (read("study-morris.sh"), read("study-later.sh"), read("study-assemble.sh"));
+    let file = format!("study '{}'", root.join("small.toml").display());
+    for (script, phase) in [(&morris, "morris"), (&later, "later")] {
+        assert!(script.contains("#SBATCH --array=1-3"), "{script}");
+        assert!(script.contains(&format!("{file} --phase {phase} --task \"${{SLURM_ARRAY_TASK_ID}}/3\"")), "{script}");
+    }
+    assert!(assemble.trim_end().ends_with(&file) && !assemble.contains("--array"), "{assemble}");
+    assert!(morris.contains(&format!("'{}'", root.join("cache").display())), "{morris}");
+    // Submitted: the later array after every Morris task, the assembly after every later task.
+    let bin = d.path().join("bin");
+    std::fs::create_dir(&bin).unwrap();
+    let log = d.path().join("sbatch.log");
+    let fake = format!("#!/bin/sh\necho \"$@\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((100 + n))\"\n", log.display(), log.display());
+    std::fs::write(bin.join("sbatch"), fake).unwrap();
+    std::fs::set_permissions(bin.join("sbatch"), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let o = Out(Command::new(env!("CARGO_BIN_EXE_repro"))
+        .args(["slurm", "--study", "small.toml", "--shards", "3", "--submit"])
+        .current_dir(d.path())
+        .env("PATH", &path)
+        .output()
+        .unwrap());
+    assert_eq!(o.code(), 0, "{}", o.all());
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let lines: Vec<&str> = calls.lines().collect();
+    assert_eq!(lines.len(), 3, "{calls}");
+    assert!(lines[0].starts_with("--parsable ") && lines[0].ends_with("slurm/study-morris.sh"), "{calls}");
+    assert!(lines[1].starts_with("--parsable --dependency=afterok:101 ") && lines[1].ends_with("slurm/study-later.sh"), "{calls}");
+    assert!(lines[2].starts_with("--parsable --dependency=afterok:102 ") && lines[2].ends_with("slurm/study-assemble.sh"), "{calls}");
+    // A bad study file is refused before any script is written.
+    d.write("bad.toml", "base = \"pipeline.toml\"\n[morris]\ntrajectories = 2\n");
+    let o = d.run(&["slurm", "--study", "bad.toml", "--out", "bad-jobs"]);
+    assert_eq!(o.code(), 2, "{}", o.all());
+    assert!(!d.path().join("bad-jobs").exists());
+}

@@ -62,6 +62,11 @@ pub struct SlurmArgs {
     /// Call sbatch and print the job ids (otherwise print what sbatch would get).
     #[arg(long)]
     submit: bool,
+    /// A study file (`repro study`): write its design points as two arrays of --shards tasks
+    /// (the Morris phase, then the Sobol' and curve phase) and an assembly job, instead of the
+    /// configuration's crossings.
+    #[arg(long)]
+    study: Option<PathBuf>,
 }
 
 pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
@@ -79,6 +84,9 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
     }
     if let Some(t) = &a.tasks {
         check_tasks(t, a.shards).map_err(usage)?;
+    }
+    if let Some(study) = &a.study {
+        return study_jobs(cli, a, study);
     }
     // A bad configuration is found here, not by N jobs on the cluster.
     let plan = load_plan(cli.config)?;
@@ -159,6 +167,80 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
     }
     println!("shards_job={array} (array tasks {tasks} of {n}, {cases} crossings; logs {})", out.display());
     println!("assembly_job={assembly} (after every task of job {array} succeeds: run all, verify)");
+    Ok(0)
+}
+
+/// `repro slurm --study FILE`: `study-morris.sh` (array 1..=N: `repro study FILE --phase morris
+/// --task K/N`), `study-later.sh` (array 1..=N after every Morris task: `--phase later`) and
+/// `study-assemble.sh` (after every later task: `repro study FILE`, which finds every point
+/// cached, runs the search nearest the paper, and writes the outputs). A point computed twice
+/// (two tasks sharing an upstream stage) gives the same bits, so the cache stays one.
+fn study_jobs(cli: &Paths, a: &SlurmArgs, study: &Path) -> anyhow::Result<i32> {
+    if a.tasks.is_some() {
+        return Err(usage("--tasks: not with --study (rerun a phase's array; its finished points are cached)".into()));
+    }
+    super::study::check_file(study).map_err(usage)?;
+    let abs = |p: &Path| std::path::absolute(p).with_context(|| format!("cannot make {} absolute", p.display()));
+    let (file, cache, results, figures, out) = (abs(study)?, abs(cli.cache_dir)?, abs(cli.results_dir)?, abs(cli.figures_dir)?, abs(&a.out)?);
+    let workdir = std::env::current_dir()?;
+    let exe = std::env::current_exe().context("cannot find the repro binary's own path")?;
+    let common = format!(
+        "{} --cache-dir {} --results-dir {} --figures-dir {} --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" study {}",
+        sh(&exe),
+        sh(&cache),
+        sh(&results),
+        sh(&figures),
+        sh(&file)
+    );
+    let n = a.shards;
+    let header = |name: &str, log: &str, array: bool| {
+        let mut h = format!("#!/bin/bash\n#SBATCH --job-name={name}\n#SBATCH --cpus-per-task={}\n#SBATCH --time={}\n", a.cpus_per_task, a.time);
+        if let Some(p) = &a.partition {
+            h += &format!("#SBATCH --partition={p}\n");
+        }
+        if array {
+            h += &format!("#SBATCH --array=1-{n}\n");
+        }
+        h + &format!("#SBATCH --chdir={}\n#SBATCH --output={}\n", workdir.display(), out.join(log).display())
+    };
+    let phase = |p: &str| {
+        format!(
+            "{}# Written by `repro slurm --study`: task K of {n} runs its share of the {p} phase's points\n\
+             # into the shared cache {}; the outputs come from the assembly job.\n\
+             set -euo pipefail\n\
+             exec {common} --phase {p} --task \"${{SLURM_ARRAY_TASK_ID}}/{n}\"\n",
+            header(&format!("repro-study-{p}"), &format!("study-{p}-%A_%a.out"), true),
+            cache.display()
+        )
+    };
+    let (morris, later) = (phase("morris"), phase("later"));
+    let assemble = format!(
+        "{}# Written by `repro slurm --study`: after every task of the later phase succeeded.\n\
+         set -euo pipefail\n\
+         exec {common}\n",
+        header("repro-study-assemble", "study-assemble-%j.out", false)
+    );
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let paths = [out.join("study-morris.sh"), out.join("study-later.sh"), out.join("study-assemble.sh")];
+    for (p, text) in paths.iter().zip([&morris, &later, &assemble]) {
+        std::fs::write(p, text).with_context(|| format!("cannot write {}", p.display()))?;
+    }
+    if !a.submit {
+        println!("# the study {} in {n} tasks a phase; scripts in {}", file.display(), out.display());
+        println!("# sbatch --parsable {}", paths[0].display());
+        print!("{morris}");
+        println!("# sbatch --parsable --dependency=afterok:<the Morris array's job id> {}", paths[1].display());
+        print!("{later}");
+        println!("# sbatch --parsable --dependency=afterok:<the later array's job id> {}", paths[2].display());
+        print!("{assemble}");
+        return Ok(0);
+    }
+    let m = sbatch(&[paths[0].display().to_string()])?;
+    let l = sbatch(&[format!("--dependency=afterok:{m}"), paths[1].display().to_string()])?;
+    let s = sbatch(&[format!("--dependency=afterok:{l}"), paths[2].display().to_string()])?;
+    println!("morris_job={m} (array tasks 1-{n}; logs {})", out.display());
+    println!("later_job={l} (array tasks 1-{n}, after every Morris task succeeds)");
+    println!("assembly_job={s} (after every later task succeeds: repro study {})", file.display());
     Ok(0)
 }
 

@@ -33,6 +33,35 @@ pub struct Args {
     /// Check the study file and print the design and its estimated cost (runs nothing).
     #[arg(long)]
     check: bool,
+    /// Run only one phase's share of the points into the cache, as one task of a job array
+    /// (`repro slurm --study`): `morris` (task K: the trajectories t with t mod N = K - 1, and the
+    /// base for K = 1) or `later` (every Morris point, from the cache, then the Sobol' and curve
+    /// points of index i with i mod N = K - 1). Writes no output; `repro study FILE` then
+    /// assembles from the cache and runs the search nearest the paper.
+    #[arg(long, requires = "task", value_enum)]
+    phase: Option<Phase>,
+    /// This task, K/N (with --phase).
+    #[arg(long, requires = "phase")]
+    task: Option<crate::engine::Shard>,
+}
+
+/// The phases of a study run as job arrays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Phase {
+    Morris,
+    Later,
+}
+
+/// The error of a point another task runs (never written: a task writes no output).
+const ELSEWHERE: &str = "run by another task";
+
+/// Checks a study file as `repro study FILE` does before any run (for `repro slurm --study`).
+pub fn check_file(path: &std::path::Path) -> Result<(), String> {
+    let study = Study::load(path)?;
+    let factors: Vec<Factor> = study.factors.iter().map(|f| f.factor.clone()).collect();
+    crate::gsa::morris_design(&factors, study.morris.trajectories, study.morris.levels, study.seed)
+        .map(|_| ())
+        .map_err(|e| format!("{}: [morris]: {e}", path.display()))
 }
 
 /// One run of the study.
@@ -130,7 +159,28 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let t0 = std::time::Instant::now();
     // Each point's estimate beside its measured time, as the cost model would have it here.
     let live = std::cell::RefCell::new(cost::Ledger::new(&env.pipeline));
+    // This task's share of the points (every point without --phase).
+    let share = a.phase.zip(a.task);
+    let (morris_ix, later_ix) = (std::cell::Cell::new(0usize), std::cell::Cell::new(0usize));
+    let mine = |design: &str| -> bool {
+        let next = |c: &std::cell::Cell<usize>| {
+            let i = c.get();
+            c.set(i + 1);
+            i
+        };
+        match (share, design) {
+            (None, _) => true,
+            (Some((Phase::Morris, t)), "base") => t.k() == 1,
+            (Some((Phase::Morris, t)), "morris") => (next(&morris_ix) / (factors.len() + 1)) % t.n() == t.k() - 1,
+            (Some((Phase::Later, _)), "base" | "morris") => true,
+            (Some((Phase::Later, t)), "sobol" | "curve") => next(&later_ix) % t.n() == t.k() - 1,
+            _ => false,
+        }
+    };
     let point = |design: &'static str, values: Vec<f64>| -> Run {
+        if !mine(design) {
+            return Run { design, values, result: Err(ELSEWHERE.into()) };
+        }
         let plan = study.config(&values).and_then(|t| study.plan(&t));
         let est = plan.as_ref().map_or(0.0, |p| live.borrow_mut().add(p).0);
         let result = plan.and_then(|plan| evaluate::evaluate(&env.pipeline, &env.store, &plan));
@@ -141,6 +191,17 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
         Run { design, values, result }
     };
     let base = point("base", vec![f64::NAN; factors.len()]);
+    // A task's phase ends in the cache: it reports its own points and writes nothing.
+    let task_done = |t: crate::engine::Shard, phase: &str, runs: &[&Run]| -> i32 {
+        let own: Vec<&&Run> = runs.iter().filter(|r| r.result.as_ref().err().is_none_or(|e| e != ELSEWHERE)).collect();
+        let failed = own.iter().filter(|r| r.result.is_err()).count();
+        println!("task {}/{} of the {phase} phase: {} points run into the cache, {failed} failed", t.k(), t.n(), own.len());
+        i32::from(failed > 0)
+    };
+    if let Some((Phase::Morris, t)) = share {
+        let runs: Vec<Run> = morris.values().into_iter().map(|v| point("morris", v)).collect();
+        return Ok(task_done(t, "morris", &std::iter::once(&base).chain(&runs).collect::<Vec<_>>()));
+    }
     let Some(base_metrics) = base.metrics() else {
         return Err(anyhow::anyhow!("the base configuration did not run: {}", base.result.err().unwrap_or_default()));
     };
@@ -174,6 +235,9 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
                 curve_runs.push(point("curve", all));
             }
         }
+    }
+    if let Some((Phase::Later, t)) = share {
+        return Ok(task_done(t, "later", &sobol_runs.iter().chain(&curve_runs).collect::<Vec<_>>()));
     }
     let mut runs = vec![base];
     runs.extend(morris_runs);
