@@ -270,7 +270,7 @@ fn a_full_disk_stops_the_run_at_the_first_failed_write() {
     let Some(fs) = Tmpfs::mount(&d.path().join("small"), 64) else { return };
     let o = d.run(&["--results-dir", "small/results", "run", "all"]);
     assert_eq!(o.code(), 1, "{}", o.all());
-    assert!(o.stderr().contains("results I/O at small/results/") || o.stderr().contains("figures I/O at small/figures/"), "{}", o.all());
+    assert!(o.stderr().contains("results I/O at small/results/") || o.stderr().contains("figures I/O at small/results/figures/"), "{}", o.all());
     assert!(!o.stderr().contains("cache I/O"), "{}", o.all());
     assert!(!o.stderr().contains("os error 28) at path") || o.stderr().matches("os error 28").count() == 1, "the cause is said once: {}", o.all());
     // What was written before the disk filled is not taken for a set.
@@ -446,4 +446,32 @@ fn status_after_an_interrupted_first_publish_names_the_figures_too() {
     for n in &written {
         assert!(s.all().contains(n.as_str()), "{n} is not named: {}", s.all());
     }
+}
+
+/// Two configurations published into two results directories of one folder: each directory
+/// owns its figures (inside it), so neither overwrites the other's, and each set is consistent
+/// (`status` exit 0) with its own figures. The paper's layout (`results` beside `figures`)
+/// stays.
+#[test]
+fn two_results_directories_in_one_folder_keep_their_own_figures() {
+    let d = Dir::new(BASE);
+    d.write("b.toml", &BASE.replace("seed = 7", "seed = 8"));
+    let a = d.run(&["--results-dir", "resA", "run", "all"]);
+    assert_eq!(a.code(), 0, "{}", a.all());
+    let b = d.run(&["--config", "b.toml", "--results-dir", "resB", "run", "all"]);
+    assert_eq!(b.code(), 0, "{}", b.all());
+    assert!(!d.path().join("figures").exists(), "no shared figures folder beside resA and resB");
+    let figs = |r: &str| files(&d.path().join(r).join("figures"));
+    assert!(!figs("resA").is_empty() && figs("resA").len() == figs("resB").len());
+    let differs = figs("resA").iter().zip(figs("resB")).any(|(x, y)| std::fs::read(x).unwrap() != std::fs::read(y).unwrap());
+    assert!(differs, "two seeds draw different figures");
+    for (config, r) in [("pipeline.toml", "resA"), ("b.toml", "resB")] {
+        let s = d.run(&["--config", config, "--results-dir", r, "status"]);
+        assert_eq!(s.code(), 0, "{r}: {}", s.all());
+        let page = String::from_utf8(std::fs::read(d.path().join(r).join("index.html")).unwrap()).unwrap();
+        assert!(page.contains("src=\"figures/fig") && !page.contains("src=\"../figures/"), "{r}'s page shows its own figures");
+    }
+    let o = d.run(&["run", "all"]);
+    assert_eq!(o.code(), 0, "{}", o.all());
+    assert!(d.path().join("figures").is_dir() && d.path().join("results").is_dir(), "the default layout: figures beside results");
 }

@@ -37,10 +37,10 @@ impl<'a> Env<'a> {
         Walk { pipeline: &self.pipeline, plan, store: &self.store, progress: self.progress }
     }
 
-    /// Where a run publishes: `--results-dir`, and `--figures-dir` or `figures` beside it.
+    /// Where a run publishes: `--results-dir`, and `--figures-dir` or [`default_figures`].
     pub fn destinations(&self) -> Destinations {
         let cli = self.cli;
-        let figures = cli.figures_dir.clone().unwrap_or_else(|| cli.results_dir.with_file_name("figures"));
+        let figures = cli.figures_dir.clone().unwrap_or_else(|| default_figures(&cli.results_dir));
         Destinations { results: cli.results_dir.clone(), figures, run_log: Some(cli.cache_dir.join("runs.jsonl")) }
     }
 
@@ -74,5 +74,16 @@ impl<'a> Env<'a> {
         d.publish(reports).map_err(|e| anyhow::anyhow!("{e}"))?;
         crate::site::write(&d.results, &d.figures)?;
         Ok(())
+    }
+}
+
+/// Where a run's figures go without `--figures-dir`: `figures` beside the default results
+/// directory `results` (the paper run's committed layout), and inside any other, so that two
+/// results directories never share (and overwrite) one figures folder.
+pub fn default_figures(results: &std::path::Path) -> std::path::PathBuf {
+    if results.components().eq(std::path::Path::new("results").components()) {
+        results.with_file_name("figures")
+    } else {
+        results.join("figures")
     }
 }

@@ -41,7 +41,7 @@ pub struct Cli {
     /// Where Parquet results and manifest.json go.
     #[arg(long, global = true, default_value = "results")]
     pub results_dir: PathBuf,
-    /// Where PNG figures go [default: `figures` beside the results directory].
+    /// Where PNG figures go [default: `figures` beside `results`, inside any other results directory].
     #[arg(long, global = true)]
     pub figures_dir: Option<PathBuf>,
     /// Worker threads [default: all cores]. Results do not depend on it.
