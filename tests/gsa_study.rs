@@ -51,6 +51,16 @@ fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
     assert!(designs.len() == 1 + 8 + 8 + 6 + searched && (1..=3).contains(&searched), "{designs:?}\n{}", o.all());
     // The nearest configuration: written under its own name, a configuration the checks accept,
     // run fully, and no farther from the paper than the base (the base is a candidate).
+    // Every count's interval holds its value (passes and verdicts bracketed by the cells'
+    // intervals, the non-positive IMs bootstrapped, the agreeing checks to the inconclusive).
+    for count in ["extreme-i passes (of", "extreme-i verdicts as the paper (of", "non-positive IMs (of", "reproduction checks that agree (of"] {
+        let name =
+            t.names().into_iter().find(|n| n.starts_with(count) && !n.ends_with(" lo") && !n.ends_with(" hi")).unwrap_or_else(|| panic!("{count}"));
+        let (v, lo, hi) = (t.f64s(name).unwrap(), t.f64s(&format!("{name} lo")).unwrap(), t.f64s(&format!("{name} hi")).unwrap());
+        for i in 0..v.len() {
+            assert!(lo[i] <= v[i] && v[i] <= hi[i], "{name}, run {i}: {} not in [{}, {}]", v[i], lo[i], hi[i]);
+        }
+    }
     let dist = t.f64s("distance to the paper").unwrap().to_vec();
     assert!(dist[0].is_finite() && dist.iter().all(|x| !x.is_finite() || *x >= 0.0), "{dist:?}");
     let config = String::from_utf8(d.read("nearest.toml")).unwrap();

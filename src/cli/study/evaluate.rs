@@ -109,6 +109,8 @@ pub fn evaluate(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan) -> Result
         m.push((format!("{name} lo"), lo[i] * of));
         m.push((format!("{name} hi"), hi[i] * of));
     }
+    let counts = super::counts::intervals(&tables, plan, &m)?;
+    m.extend(counts);
     cost.seconds = t0.elapsed().as_secs_f64();
     Ok((m, cost))
 }

@@ -13,6 +13,7 @@
 
 mod analysis;
 mod cost;
+mod counts;
 mod evaluate;
 mod file;
 mod nearest;

@@ -241,7 +241,7 @@ impl Outputs<'_> {
         }
         let curves: Vec<&Run> = self.runs.iter().filter(|r| r.design == "curve").collect();
         if !curves.is_empty() {
-            let _ = writeln!(w, "## Response curves (one factor along its range, the others at the base)\n\nIn brackets the bootstrap interval over replicates (the report's, `bootstrap.parquet`) where the metric has one; the counts (non-positive IMs, Extreme-I's passes and verdicts, agreeing checks) have none.\n");
+            let _ = writeln!(w, "## Response curves (one factor along its range, the others at the base)\n\nIn brackets each point's interval: for the trends and the COV share the report's bootstrap interval over replicates (`bootstrap.parquet`); for the counts (`counts.rs`) the families' passes and Extreme-I's verdicts from the cells certain to pass (or to match the paper) to those that may, by each cell's bootstrap interval on chi-square; the non-positive IMs a bootstrap over every case's replicates; the agreeing checks from those that agree to those that agree or are inconclusive.\n");
             for &i in self.kept {
                 let f = &st.factors[i];
                 let pts: Vec<&&Run> = curves.iter().filter(|r| !r.values[i].is_nan()).collect();

@@ -1,0 +1,119 @@
+//! Intervals on the count metrics of a run, as `"<metric> lo"` and `"<metric> hi"`:
+//! - a family's passes and Extreme-I's verdicts as the paper: brackets from each cell's bootstrap
+//!   interval on chi-square (the report's, `bootstrap.parquet`): from the cells certain to pass
+//!   (or to match the paper's verdict) to the cells that may;
+//! - the non-positive IMs: a percentile interval of the count over resamples of every case's
+//!   replicates, at the report's level, from the run's seed (`rng::stream(seed, "study",
+//!   "non-positive IMs")`);
+//! - the agreeing reproduction checks: from those that agree to those that agree or are
+//!   inconclusive (an interval that holds both outcomes may agree).
+
+use std::collections::BTreeMap;
+
+use super::evaluate::{Metrics, AGREEING};
+use crate::engine::Table;
+use crate::plan::Plan;
+use crate::stage_statistics::bootstrap::columns as boot;
+use crate::stage_statistics::distribution::columns as chi;
+use crate::stage_statistics::impact::columns as im;
+use crate::stage_statistics::report::columns as ver;
+
+/// Bootstrap resamples of the non-positive count.
+const RESAMPLES: usize = 1000;
+
+/// The intervals of the count metrics among `m`.
+pub fn intervals(tables: &BTreeMap<String, Table>, plan: &Plan, m: &Metrics) -> Result<Metrics, String> {
+    let e = |e: crate::engine::table::TableError| e.to_string();
+    let get = |n: &str| tables.get(n).ok_or_else(|| format!("the run wrote no {n} table"));
+    let name = |prefix: &str| m.iter().find(|(k, _)| k.starts_with(prefix)).map(|(k, _)| k.clone());
+    let mut out = Vec::new();
+    // Each cell's chi-square interval and threshold, by (family, load case, class).
+    let (b, c) = (get("bootstrap")?, get("chi_square")?);
+    let main = crate::stage_statistics::distribution::label(&plan.design.main_bridges);
+    let (stat, bridges, lc, speed, class, fam, lo, hi) = (
+        b.strs(boot::STATISTIC).map_err(e)?,
+        b.strs(boot::BRIDGES).map_err(e)?,
+        b.i64s(boot::LOAD_CASE).map_err(e)?,
+        b.f64s(boot::SPEED_KMH).map_err(e)?,
+        b.strs(boot::ROAD_CLASS).map_err(e)?,
+        b.strs(boot::DISTRIBUTION).map_err(e)?,
+        b.f64s(boot::LO).map_err(e)?,
+        b.f64s(boot::HI).map_err(e)?,
+    );
+    let mut ci: BTreeMap<(String, i64, String), (f64, f64)> = BTreeMap::new();
+    for i in (0..b.height()).filter(|&i| stat[i] == "chi2" && bridges[i] == main && speed[i].is_nan() && !class[i].is_empty()) {
+        ci.insert((fam[i].clone(), lc[i], class[i].clone()), (lo[i], hi[i]));
+    }
+    let (cl, cc, cf, thr) = (
+        c.i64s(chi::LOAD_CASE).map_err(e)?,
+        c.strs(chi::ROAD_CLASS).map_err(e)?,
+        c.strs(chi::DISTRIBUTION).map_err(e)?,
+        c.f64s(chi::THRESHOLD).map_err(e)?,
+    );
+    let cells: Vec<(String, i64, String, f64, (f64, f64))> = (0..c.height())
+        .filter_map(|i| ci.get(&(cf[i].clone(), cl[i], cc[i].clone())).map(|&x| (cf[i].clone(), cl[i], cc[i].clone(), thr[i], x)))
+        .collect();
+    for d in ["extreme-i", "log-normal", "normal"] {
+        let Some(n) = name(&format!("{d} passes (of ")) else { continue };
+        let of: Vec<_> = cells.iter().filter(|x| x.0 == d).collect();
+        out.push((format!("{n} lo"), of.iter().filter(|x| x.4 .1 < x.3).count() as f64));
+        out.push((format!("{n} hi"), of.iter().filter(|x| x.4 .0 < x.3).count() as f64));
+    }
+    if let Some(n) = name("extreme-i verdicts as the paper (of ") {
+        let paper = crate::stage_statistics::paper::published();
+        let (mut certain, mut possible) = (0, 0);
+        for (_, l, class, t, (a, z)) in cells.iter().filter(|x| x.0 == "extreme-i") {
+            let table = if *l == 1 { &paper.table3 } else { &paper.table4 };
+            let Some(&v) = table.get("extreme-i").and_then(|r| r.get(class)) else { continue };
+            let passes = v < paper.threshold.chi2;
+            let (all, any) = if passes { (*z < *t, *a < *t) } else { (*a >= *t, *z >= *t) };
+            certain += usize::from(all);
+            possible += usize::from(any);
+        }
+        out.push((format!("{n} lo"), certain as f64));
+        out.push((format!("{n} hi"), possible as f64));
+    }
+    if let Some(n) = name("non-positive IMs (of ") {
+        let (lo, hi) = non_positive(get("impact_factors")?, plan)?;
+        out.push((format!("{n} lo"), lo));
+        out.push((format!("{n} hi"), hi));
+    }
+    if let Some(n) = name(AGREEING) {
+        let v = get("verification")?;
+        let (kind, verdict) = (v.strs(ver::KIND).map_err(e)?, v.strs(ver::VERDICT).map_err(e)?);
+        let count = |w: &[&str]| (0..v.height()).filter(|&i| kind[i] == "reproduction" && w.contains(&verdict[i].as_str())).count() as f64;
+        out.push((format!("{n} lo"), count(&["agrees"])));
+        out.push((format!("{n} hi"), count(&["agrees", "inconclusive"])));
+    }
+    Ok(out)
+}
+
+/// The percentile interval of the main bridges' non-positive IMs over resamples of each case's
+/// replicates.
+fn non_positive(t: &Table, plan: &Plan) -> Result<(f64, f64), String> {
+    let e = |e: crate::engine::table::TableError| e.to_string();
+    let (b, l, s, c, v) = (
+        t.i64s(im::BRIDGE).map_err(e)?,
+        t.i64s(im::LOAD_CASE).map_err(e)?,
+        t.f64s(im::SPEED_KMH).map_err(e)?,
+        t.strs(im::ROAD_CLASS).map_err(e)?,
+        t.f64s(im::IM).map_err(e)?,
+    );
+    let mut cases: BTreeMap<(i64, i64, u64, &str), Vec<bool>> = BTreeMap::new();
+    for i in (0..t.height()).filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32))) {
+        cases.entry((b[i], l[i], s[i].to_bits(), c[i].as_str())).or_default().push(v[i] <= 0.0);
+    }
+    let level = plan.statistics.bootstrap_level;
+    let mut rng = crate::rng::stream(plan.seed, "study", "non-positive IMs");
+    let mut counts: Vec<f64> = (0..RESAMPLES)
+        .map(|_| {
+            cases
+                .values()
+                .map(|x| (0..x.len()).filter(|_| x[((crate::rng::uniform(&mut rng) * x.len() as f64) as usize).min(x.len() - 1)]).count())
+                .sum::<usize>() as f64
+        })
+        .collect();
+    counts.sort_by(f64::total_cmp);
+    let q = |p: f64| crate::gsa::quantile(&counts, p);
+    Ok((q((1.0 - level) / 2.0), q((1.0 + level) / 2.0)))
+}
