@@ -720,19 +720,16 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
     assert!(!a.path().join("figures/fig09_static_lc2.png").exists(), "no Load Case II in this design");
 }
 
-/// Every legend of every figure stands clear of the data: checked from the layout the plotting
-/// code computed (the legend's box against every data pixel), not by eye.
-#[test]
-fn no_legend_covers_data_in_any_figure() {
+/// The charts of the paper run's figures (on the SMALL design), as the figures stage draws them.
+fn paper_figures(d: &Dir) -> Vec<(&'static str, Vec<repro::plot::Chart>)> {
     use repro::stage_figures::*;
-    let d = Dir::new(SMALL);
     assert_eq!(d.run(&["run", "all"]).code(), 0);
     let plan = repro::plan::Plan::parse(SMALL, std::path::Path::new("pipeline.toml")).unwrap();
     let p = Params::of(&plan);
     let t = |f: &str| repro::engine::Table::from_parquet(&d.read(&format!("results/{f}.parquet"))).unwrap();
     let (stat, means, ims, chi, rel) = (t("static"), t("im_means"), t("impact_factors"), t("chi_square"), t("reliability"));
     let boot = t("bootstrap");
-    let figures: Vec<(&str, Vec<repro::plot::Chart>)> = vec![
+    vec![
         ("fig06", vec![fig_static(&stat, 1, &[1], p.response).unwrap()]),
         ("fig07", fig_im_speed(&p, &means, 1).unwrap()),
         ("fig08", fig_histograms(&p, &ims, &chi, 1).unwrap()),
@@ -740,7 +737,16 @@ fn no_legend_covers_data_in_any_figure() {
         ("reliability", fig_reliability(&p, &rel, 3.5).unwrap()),
         ("profiles_", vec![fig_profiles(&t("profiles_sample")).unwrap()]),
         ("crossing_", vec![fig_crossing(&t("crossing_sample"), "b1-lc1-v30-good-r1").unwrap()]),
-    ];
+    ]
+}
+
+/// Every legend of every figure stands clear of the data: checked from the layout the plotting
+/// code computed (the legend's box against every data pixel), not by eye.
+#[test]
+fn no_legend_covers_data_in_any_figure() {
+    use repro::stage_figures::*;
+    let d = Dir::new(SMALL);
+    let figures = paper_figures(&d);
     let mut legends = 0;
     for (name, charts) in &figures {
         let (cols, cell, print) = grid(name);
@@ -773,6 +779,44 @@ fn no_legend_covers_data_in_any_figure() {
         }
     }
     assert!(labels >= 15, "{labels} labels checked");
+}
+
+/// Every text a figure draws is in words and typeset (issue 34): no internal id or snake_case
+/// name, no figure number (the captions carry them), symbols as symbols (β, ≥, ×, 10⁻³, the
+/// true minus), and every panel of a multi-panel figure labelled (a), (b), ... in order.
+#[test]
+fn every_figure_speaks_in_display_names_with_typeset_symbols_and_panel_labels() {
+    let d = Dir::new(SMALL);
+    let forbidden = ["_", "Fig. ", ">=", "<=", "beta", "1e-", "e-0", " x 1", "m3", "m2", "lc1", "-r1", "extreme-i"];
+    let mut texts = 0;
+    for (name, charts) in paper_figures(&d) {
+        for c in &charts {
+            let mut all: Vec<&str> = vec![&c.title, &c.x_label, &c.y_label];
+            all.extend(c.series.iter().map(|s| s.label.as_str()));
+            all.extend(c.bars.iter().map(|b| b.label.as_str()));
+            all.extend(c.x_categories.iter().flatten().map(String::as_str));
+            all.extend(c.colorbar.as_deref());
+            for t in all {
+                texts += 1;
+                for f in forbidden {
+                    assert!(!t.contains(f), "{name}: {t:?} holds {f:?}");
+                }
+            }
+        }
+        let panels: Vec<&repro::plot::Chart> = charts.iter().filter(|c| !c.legend_only).collect();
+        if panels.len() > 1 {
+            for (k, c) in panels.iter().enumerate() {
+                let label = format!("({}) ", (b'a' + k as u8) as char);
+                assert!(c.title.starts_with(&label), "{name}: panel {k} is titled {:?}", c.title);
+            }
+        }
+        for c in charts.iter().filter(|c| c.legend_only) {
+            assert_eq!(c.title, "key", "{name}");
+        }
+    }
+    assert!(texts >= 60, "{texts} texts checked");
+    // A tick label prints the true minus sign.
+    assert_eq!(repro::plot::axis_tick(-0.25), "\u{2212}0.25");
 }
 
 /// A beam with a moving force or a sprung mass on a smooth road reads nothing of --config.

@@ -165,6 +165,11 @@ pub fn tick(v: f64) -> String {
     }
 }
 
+/// A tick label as a figure prints it: [`tick`] with the true minus sign (U+2212) for a hyphen.
+pub fn axis_tick(v: f64) -> String {
+    tick(v).replace('-', "\u{2212}")
+}
+
 /// Why a picture could not be made or read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlotError {
@@ -355,7 +360,7 @@ fn draw_at<DB: DrawingBackend>(
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 14))
         .light_line_style(RGBColor(235, 235, 235));
-    let num = |v: &f64| tick(*v);
+    let num = |v: &f64| axis_tick(*v);
     mesh.y_label_formatter(&num).max_light_lines(1);
     if c.x_categories.is_none() {
         mesh.x_label_formatter(&num);
@@ -369,7 +374,7 @@ fn draw_at<DB: DrawingBackend>(
                 String::new()
             }
         }
-        None => tick(*v),
+        None => axis_tick(*v),
     };
     if c.x_categories.is_some() {
         mesh.x_labels(c.x_categories.as_ref().map_or(5, |n| n.len() * 2 + 1)).x_label_formatter(&fmt);
@@ -391,7 +396,7 @@ fn draw_at<DB: DrawingBackend>(
             let (px, py) = (px - base.0, py - base.1);
             area.draw(&PathElement::new(vec![(px, py), (px, py + 5)], ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 1 }))
                 .map_err(|x| e(&x))?;
-            area.draw(&Text::new(tick(t), (px, py + 7), style.clone())).map_err(|x| e(&x))?;
+            area.draw(&Text::new(axis_tick(t), (px, py + 7), style.clone())).map_err(|x| e(&x))?;
         }
     }
     let vmax = c.cells.iter().fold(0.0f64, |m, q| m.max(q.4.abs())).max(1e-300);
@@ -554,7 +559,7 @@ fn colorbar<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, 
     let style = TextStyle::from(("sans-serif", LEGEND_FONT))
         .color(&BLACK)
         .pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Left, plotters::style::text_anchor::VPos::Center));
-    for (t, y) in [("1", top), ("0", (top + bottom) / 2), ("-1", bottom)] {
+    for (t, y) in [("1", top), ("0", (top + bottom) / 2), ("\u{2212}1", bottom)] {
         area.draw(&Text::new(t, (x0 + 16, y), style.clone())).map_err(|x| e(&x))?;
     }
     let above = TextStyle::from(("sans-serif", LEGEND_FONT))

@@ -50,7 +50,7 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
     };
     let integer = p.integer;
     let span = hi - lo;
-    let xfmt = move |v: &f64| if integer && (v - v.round()).abs() > 1e-9 { String::new() } else { super::tick(*v) };
+    let xfmt = move |v: &f64| if integer && (v - v.round()).abs() > 1e-9 { String::new() } else { super::axis_tick(*v) };
     let mut mesh = chart.configure_mesh();
     mesh.label_style(("sans-serif", 12))
         .axis_desc_style(("sans-serif", 13))

@@ -13,6 +13,8 @@ use ::stats::{Dist, Family};
 use ::study::columns as key;
 use ::study::Spans;
 use stage_statistics::bootstrap::columns as boot;
+
+pub mod names;
 use stage_statistics::catalogue;
 use stage_statistics::distribution::columns as chi;
 use stage_statistics::distribution::CHI_SQUARE;
@@ -37,7 +39,7 @@ pub const ID: &str = "figures";
 pub struct Figures;
 
 fn class_label(c: &str) -> String {
-    c.replace('_', " ")
+    names::class(c)
 }
 
 /// What the figures stage reads.
@@ -77,7 +79,7 @@ pub fn fig_static(stat: &Table, lc: u8, bridges: &[u32], kind: ResponseKind) -> 
     let (what, unit) = match kind {
         ResponseKind::MidspanDeflection => ("mid-span deflection", "deflection (mm)"),
         ResponseKind::PeakDeflection => ("deflection along the middle third", "deflection (mm)"),
-        ResponseKind::BottomStrain => ("bottom-fibre strain at mid-span", "strain (x 1e-3)"),
+        ResponseKind::BottomStrain => ("bottom-fibre strain at mid-span", "strain (\u{d7} 10\u{207b}\u{b3})"),
     };
     let (b, l, g, rs) = (stat.i64s(key::BRIDGE)?, stat.i64s(key::LOAD_CASE)?, stat.i64s(key::GIRDER)?, stat.f64s(im::RS_M)?);
     let series = bridges
@@ -85,12 +87,12 @@ pub fn fig_static(stat: &Table, lc: u8, bridges: &[u32], kind: ResponseKind) -> 
         .enumerate()
         .map(|(k, &id)| {
             let pts = (0..stat.height()).filter(|&i| b[i] == id as i64 && l[i] == lc as i64).map(|i| (g[i] as f64, rs[i] * 1e3)).collect();
-            Series::line(&format!("bridge {id}"), pts, COLORS[k % COLORS.len()]).with_markers()
+            Series::line(&format!("Bridge {id}"), pts, COLORS[k % COLORS.len()]).with_markers()
         })
         .collect();
     let girders = (0..stat.height()).filter(|&i| bridges.contains(&(b[i] as u32))).map(|i| g[i]).max().unwrap_or(1);
     Ok(Chart {
-        title: format!("Fig. {}: maximum static {what}, Load Case {}", if lc == 1 { 6 } else { 9 }, if lc == 1 { "I" } else { "II" }),
+        title: format!("maximum static {what}, {}", names::load_case(lc)),
         x_label: "girder".into(),
         y_label: unit.into(),
         series,
@@ -107,7 +109,6 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
         (means.i64s(key::BRIDGE)?, means.i64s(key::LOAD_CASE)?, means.f64s(key::SPEED_KMH)?, means.strs(key::ROAD_CLASS)?, means.f64s(im::MEAN)?);
     let speeds = &plan.design.speeds_kmh;
     let (s0, s1) = (speeds.iter().cloned().fold(f64::INFINITY, f64::min), speeds.iter().cloned().fold(0.0, f64::max));
-    let fig = if lc == 1 { 7 } else { 10 };
     let mut charts: Vec<Chart> = plan
         .design
         .main_bridges
@@ -135,7 +136,7 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
                 .dashed(),
             );
             Chart {
-                title: format!("Fig. {fig}: bridge {id} ({span} m), Load Case {}", if lc == 1 { "I" } else { "II" }),
+                title: format!("Bridge {id} ({span} m), {}", names::load_case(lc)),
                 x_label: "speed (km/h)".into(),
                 y_label: "mean impact factor".into(),
                 series,
@@ -147,19 +148,19 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
         .collect();
     // One legend for the figure, in a panel of its own; the panels' series go unlabelled.
     if let Some(first) = charts.first() {
-        let legend = Chart { title: format!("Fig. {fig}: key"), series: first.series.clone(), legend_only: true, ..Default::default() };
+        let legend = Chart { title: "key".into(), series: first.series.clone(), legend_only: true, ..Default::default() };
         for c in &mut charts {
             c.series.iter_mut().for_each(|s| s.label.clear());
         }
         charts.push(legend);
     }
+    names::label_panels(&mut charts);
     Ok(charts)
 }
 
 /// Figs. 8 and 11: per class, the histogram (as a density) of the main bridges' impact factors
 /// in the chi-square test's intervals, with the fitted Extreme-I density.
 pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result<Vec<Chart>, StageError> {
-    let fig = if lc == 1 { 8 } else { 11 };
     let mut out = Vec::new();
     for class in rough(plan) {
         let x = stage_statistics::distribution::sample(ims, &plan.design.main_bridges, lc, class)?;
@@ -181,12 +182,12 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
             let d = Dist { family: Family::ExtremeI, a: chi.f64s(chi::PARAM1)?[i], b: chi.f64s(chi::PARAM2)?[i] };
             let (chi2, thr, pass) = (chi.f64s(chi::CHI2)?[i], chi.f64s(chi::THRESHOLD)?[i], chi.bools(chi::PASSES)?[i]);
             let pts = (0..=200).map(|k| lo - w + (hi - lo + 2.0 * w) * k as f64 / 200.0).map(|v| (v, d.pdf(v))).collect();
-            let verdict = if pass { format!("< {thr:.2}, passes") } else { format!(">= {thr:.2}, fails") };
+            let verdict = if pass { format!("< {thr:.2}, passes") } else { format!("\u{2265} {thr:.2}, fails") };
             // The panel's own legend: its fit's chi-square and verdict; the key is the figure's.
             series.push(Series::line(&format!("\u{3c7}\u{b2} = {chi2:.1} {verdict}"), pts, COLORS[1]));
         }
         out.push(Chart {
-            title: format!("Fig. {fig}: {}, Load Case {} ({} values)", class_label(class.name()), if lc == 1 { "I" } else { "II" }, x.len()),
+            title: format!("{}, {} ({} values)", class_label(class.name()), names::load_case(lc), x.len()),
             x_label: "impact factor".into(),
             y_label: "probability density".into(),
             bars: vec![Bars { label: String::new(), bins, color: COLORS[0] }],
@@ -204,8 +205,9 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
             ),
             Series::line(&chi_square_method(&plan.statistics), vec![], plot::RGBColor(255, 255, 255)),
         ];
-        out.push(Chart { title: format!("Fig. {fig}: key"), series: key, legend_only: true, ..Default::default() });
+        out.push(Chart { title: "key".into(), series: key, legend_only: true, ..Default::default() });
     }
+    names::label_panels(&mut out);
     Ok(out)
 }
 
@@ -248,7 +250,7 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     let spans: Vec<(u32, f64)> = plan.design.main_bridges.iter().map(|&id| (id, plan.spans.get(id))).collect();
     let classes = rough(plan);
     let speeds = &plan.design.speeds_kmh;
-    let lc_name = |lc: u8| format!("Load Case {}", if lc == 1 { "I" } else { "II" });
+    let lc_name = names::load_case;
     // A line with its band, from (x, (estimate, lo, hi)) points.
     let banded = |label: &str, pts: Vec<(f64, (f64, f64, f64))>, color| {
         Series::line(label, pts.iter().map(|p| (p.0, p.1 .0)).collect(), color)
@@ -306,14 +308,14 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     let level = plan.statistics.bootstrap_level * 100.0;
     let mut charts = vec![
         Chart {
-            title: "Fig. 12(a): mean IM against span".into(),
+            title: "mean IM against span".into(),
             x_label: "span (m)".into(),
             y_label: "mean impact factor".into(),
             series: a,
             ..Default::default()
         },
         Chart {
-            title: "Fig. 12(b): mean IM against speed".into(),
+            title: "mean IM against speed".into(),
             x_label: "speed (km/h)".into(),
             y_label: "mean impact factor".into(),
             series: b,
@@ -321,7 +323,7 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
             ..Default::default()
         },
         Chart {
-            title: "Fig. 12(c): mean IM against road class".into(),
+            title: "mean IM against road class".into(),
             x_label: "road surface condition".into(),
             y_label: "mean impact factor".into(),
             series: c,
@@ -330,14 +332,14 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
             ..Default::default()
         },
         Chart {
-            title: "(d): (a) per class, both load cases".into(),
+            title: "against span per class, both load cases".into(),
             x_label: "span (m)".into(),
             y_label: "mean impact factor".into(),
             series: d,
             ..Default::default()
         },
         Chart {
-            title: "(e): (b) per class, both load cases".into(),
+            title: "against speed per class, both load cases".into(),
             x_label: "speed (km/h)".into(),
             y_label: "mean impact factor".into(),
             series: e,
@@ -362,7 +364,8 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     for c in &mut charts {
         c.series.iter_mut().for_each(|s| s.label.clear());
     }
-    charts.push(Chart { title: "Fig. 12: key".into(), series: keyed, legend_only: true, ..Default::default() });
+    charts.push(Chart { title: "key".into(), series: keyed, legend_only: true, ..Default::default() });
+    names::label_panels(&mut charts);
     Ok(charts)
 }
 
@@ -398,7 +401,7 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
             series.push(Series::line(label, means, COLORS[j]).with_markers());
             series.push(Series::points("", pts, COLORS[j]));
         }
-        series.push(Series::line(&format!("target beta = {target}"), vec![(-0.5, target), (last + 0.5, target)], COLORS[7]).dashed());
+        series.push(Series::line(&format!("target \u{3b2} = {target}"), vec![(-0.5, target), (last + 0.5, target)], COLORS[7]).dashed());
         // Room above the data for the legend.
         let (lo, hi) = series
             .iter()
@@ -406,9 +409,9 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
             .filter(|v| v.is_finite())
             .fold((0.0f64, target), |a, v| (a.0.min(v), a.1.max(v)));
         charts.push(Chart {
-            title: format!("reliability index, Load Case {}", if lc == 1 { "I" } else { "II" }),
+            title: format!("reliability index, {}", names::load_case(lc)),
             x_label: "road surface condition".into(),
-            y_label: "reliability index beta (Monte Carlo)".into(),
+            y_label: "reliability index \u{3b2} (Monte Carlo)".into(),
             series,
             x_categories: Some(classes.iter().map(|c| class_label(c.name())).collect()),
             x_range: Some((-0.5, last + 0.5)),
@@ -420,6 +423,7 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
     for c in charts.iter_mut().skip(1) {
         c.series.iter_mut().for_each(|s| s.label.clear());
     }
+    names::label_panels(&mut charts);
     Ok(charts)
 }
 
@@ -458,7 +462,7 @@ pub fn fig_modes(deck: &Table, modes: &Table, bridge: u32, shown: usize) -> Resu
         let (along, across) = half_waves(&|i, j| w[at(i, j)], nx, ny);
         let info = (0..modes.height()).find(|&i| mb[i] == bridge as i64 && mm[i] == m).map_or(String::new(), |i| {
             let kind = if mk[i] == "other" { String::new() } else { format!("{}, ", mk[i]) };
-            format!(": {:.2} Hz, {kind}{along} x {across} half-waves", mf[i])
+            format!(": {:.2} Hz, {kind}{along} \u{d7} {across} half-waves", mf[i])
         });
         out.push(Chart {
             title: format!("Bridge {bridge}, mode {m}{info}"),
@@ -469,6 +473,7 @@ pub fn fig_modes(deck: &Table, modes: &Table, bridge: u32, shown: usize) -> Resu
             ..Default::default()
         });
     }
+    names::label_panels(&mut out);
     Ok(out)
 }
 
@@ -541,7 +546,7 @@ pub fn fig_crossing(history: &Table, case: &str) -> Result<Chart, StageError> {
     let x_end = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Ok(Chart {
         x_range: Some((-25.0f64.max(x.iter().copied().fold(f64::INFINITY, f64::min)), x_end)),
-        title: format!("Crossing {case}: girder {g} mid-span deflection"),
+        title: format!("{}: girder {g} mid-span deflection", names::case(case)),
         x_label: "front axle position (m)".into(),
         y_label: "deflection, downward (mm)".into(),
         series: vec![Series::line("dynamic", pts(d), COLORS[0]), Series::line("static", pts(s), COLORS[1]).dashed()],
