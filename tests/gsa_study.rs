@@ -63,6 +63,9 @@ fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
     }
     let dist = t.f64s("distance to the paper").unwrap().to_vec();
     assert!(dist[0].is_finite() && dist.iter().all(|x| !x.is_finite() || *x >= 0.0), "{dist:?}");
+    let md_now = String::from_utf8(d.read("results/SMALL.md")).unwrap();
+    let nearest: f64 = md_now.split("distance **").nth(1).and_then(|r| r.split("**").next()).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
+    assert!(nearest <= dist[0] + 1e-9, "the nearest ({nearest}) is no farther than the base ({})", dist[0]);
     let config = String::from_utf8(d.read("nearest.toml")).unwrap();
     assert!(config.starts_with("# The configuration nearest the paper"), "{config}");
     let s = d.run(&["--config", "nearest.toml", "--results-dir", "results/paper-nearest", "status"]);
@@ -109,6 +112,8 @@ fn a_bad_study_is_refused_before_any_run_naming_the_factor() {
         ("outside the key's bounds", study("").replace("lo = 0.005\nhi = 0.05\nscale = \"log\"", "lo = -0.5\nhi = 0.05"), "damping_ratio"),
         ("empty reason", study("").replace("source = \"the two laws\"", "source = \" \""), "tyre law"),
         ("over budget", study("").replace("max_hours = 1.0", "max_hours = 0.0000001"), "max_hours"),
+        ("a nearest config over the base", study("[nearest]\nconfig = \"pipeline.toml\"\n"), "[nearest] config"),
+        ("a nearest config over the study", study("[nearest]\nconfig = \"bad.toml\"\n"), "[nearest] config"),
     ];
     for (what, text, names) in cases {
         d.write("bad.toml", &text);

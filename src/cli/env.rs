@@ -81,7 +81,8 @@ impl<'a> Env<'a> {
 /// directory `results` (the paper run's committed layout), and inside any other, so that two
 /// results directories never share (and overwrite) one figures folder.
 pub fn default_figures(results: &std::path::Path) -> std::path::PathBuf {
-    if results.components().eq(std::path::Path::new("results").components()) {
+    let plain: Vec<std::path::Component> = results.components().filter(|c| !matches!(c, std::path::Component::CurDir)).collect();
+    if plain == [std::path::Component::Normal("results".as_ref())] {
         results.with_file_name("figures")
     } else {
         results.join("figures")

@@ -25,6 +25,10 @@ use super::exit::{load_plan, usage};
 
 /// `repro slurm`.
 pub fn run(env: &super::env::Env, a: &SlurmArgs) -> anyhow::Result<i32> {
+    if let Some(study) = &a.study {
+        // Every refusal of `repro study` here, not on the cluster.
+        super::study::check(env, study)?;
+    }
     let d = env.destinations();
     let cli = env.cli;
     slurm(&Paths { config: &cli.config, cache_dir: &cli.cache_dir, results_dir: &d.results, figures_dir: &d.figures }, a)
@@ -173,13 +177,15 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
 /// `repro slurm --study FILE`: `study-morris.sh` (array 1..=N: `repro study FILE --phase morris
 /// --task K/N`), `study-later.sh` (array 1..=N after every Morris task: `--phase later`) and
 /// `study-assemble.sh` (after every later task: `repro study FILE`, which finds every point
-/// cached, runs the search nearest the paper, and writes the outputs). A point computed twice
-/// (two tasks sharing an upstream stage) gives the same bits, so the cache stays one.
+/// cached, runs the search nearest the paper, and writes the outputs). A stage two tasks both
+/// compute is stored once, by the first to finish (the store's writes are atomic); on nodes of
+/// one CPU type the two agree to the bit, and otherwise a later reader that misses the other's
+/// downstream entries computes them again: never a wrong result, only more work. A task whose
+/// points fail still succeeds, so the arrays after it run; the assembly records the failures.
 fn study_jobs(cli: &Paths, a: &SlurmArgs, study: &Path) -> anyhow::Result<i32> {
     if a.tasks.is_some() {
         return Err(usage("--tasks: not with --study (rerun a phase's array; its finished points are cached)".into()));
     }
-    super::study::check_file(study).map_err(usage)?;
     let abs = |p: &Path| std::path::absolute(p).with_context(|| format!("cannot make {} absolute", p.display()));
     let (file, cache, results, figures, out) = (abs(study)?, abs(cli.cache_dir)?, abs(cli.results_dir)?, abs(cli.figures_dir)?, abs(&a.out)?);
     let workdir = std::env::current_dir()?;

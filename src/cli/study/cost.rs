@@ -2,10 +2,12 @@
 //! reference machine, and the whole design on N such nodes.
 //!
 //! A point pays for a stage only where that stage's parameters, or those of a stage upstream of
-//! it, differ from every earlier point's: its key then differs, so the cache cannot serve it.
-//! (Keys hold the upstream outputs' hashes, which are functions of the upstream parameters and
-//! the code.) So a factor that only moves the statistics costs the statistics stages, and a
-//! trajectory's points share what the factors they leave alone feed.
+//! it, differ from every earlier point's; where they are the same, so are its inputs (functions
+//! of the upstream parameters and the code) and its key, and the cache serves it. So a factor
+//! that only moves the statistics costs the statistics stages, and a trajectory's points share
+//! what the factors they leave alone feed. The model starts from an empty cache (it does not read
+//! the store), and where two parameter sets happen to give the same upstream outputs it charges
+//! the stage twice: it can only over-charge for that.
 //!
 //! The stage costs, per thread on the reference machine, were measured there on 2026-12-23
 //! (docs/PERFORMANCE.md, "The study's cost model"), each rounded up by 10 %:
@@ -17,8 +19,8 @@
 //! - the response stage's pass (`response.kind` other than the mid-span deflection): the
 //!   coupled stage's steps again, times 1.02 for the bottom strain and 1.65 for the peak
 //!   deflection (17.81 s and 28.75 s against the coupled stage's 17.42 s), and its profiles;
-//! - wall: the modes of 7 bridges 1.43 s, reliability 0.65 s, the report 1.69 s, the other
-//!   statistics stages 0.01 s each.
+//! - wall: the modes of 7 bridges 1.43 s, reliability 0.65 s, the report 1.69 s; the other
+//!   statistics stages 0.01 s each, charged 0.05 s.
 
 use std::collections::BTreeSet;
 use std::hash::{Hash, Hasher};
@@ -117,17 +119,10 @@ impl<'p> Ledger<'p> {
     }
 }
 
-/// The makespan of jobs (each a list of point costs run in order on one node) on `nodes`
-/// nodes, longest job first onto the least loaded node.
-pub fn makespan(jobs: &[f64], nodes: usize) -> f64 {
-    let mut sorted: Vec<f64> = jobs.to_vec();
-    sorted.sort_by(|a, b| b.total_cmp(a));
-    let mut load = vec![0.0f64; nodes.max(1)];
-    for j in sorted {
-        let i = (0..load.len()).min_by(|&a, &b| load[a].total_cmp(&load[b])).unwrap_or(0);
-        load[i] += j;
-    }
-    load.into_iter().fold(0.0, f64::max)
+/// The makespan of jobs dealt out in order, job j to node j mod `nodes`.
+pub fn round_robin(jobs: &[f64], nodes: usize) -> f64 {
+    let n = nodes.max(1);
+    (0..n).map(|k| jobs.iter().skip(k).step_by(n).sum::<f64>()).fold(0.0, f64::max)
 }
 
 #[cfg(test)]
@@ -135,9 +130,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn makespan_is_the_longest_job_or_the_share() {
-        assert_eq!(makespan(&[3.0, 1.0, 1.0, 1.0], 2), 3.0);
-        assert_eq!(makespan(&[1.0; 8], 4), 2.0);
-        assert_eq!(makespan(&[2.0, 2.0, 1.0], 1), 5.0);
+    fn round_robin_is_the_busiest_nodes_sum() {
+        assert_eq!(round_robin(&[3.0, 1.0, 1.0, 1.0], 2), 4.0);
+        assert_eq!(round_robin(&[1.0; 8], 3), 3.0);
     }
 }

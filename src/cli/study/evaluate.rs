@@ -109,7 +109,7 @@ pub fn evaluate(pipeline: &Pipeline<Plan>, store: &Store, plan: &Plan) -> Result
         m.push((format!("{name} lo"), lo[i] * of));
         m.push((format!("{name} hi"), hi[i] * of));
     }
-    let counts = super::counts::intervals(&tables, plan, &m)?;
+    let counts = super::counts::intervals(&tables, plan, &m, AGREEING)?;
     m.extend(counts);
     cost.seconds = t0.elapsed().as_secs_f64();
     Ok((m, cost))

@@ -256,6 +256,26 @@ impl Study {
             if n.config.extension().and_then(|e| e.to_str()) != Some("toml") {
                 return Err(at(&format!("[nearest] config = {:?}: must name a .toml file", n.config)));
             }
+            // It is written beside the study file: never over the study, its base or the paper's
+            // default; and its relative paths (road.file) must mean what they mean in the base.
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+            let target = abs(&dir.join(&n.config));
+            if target == abs(path) || target == abs(&base_path) || n.config.file_name().is_some_and(|f| f == "pipeline.toml") {
+                return Err(at(&format!(
+                    "[nearest] config = {:?}: would overwrite the study file, its base or pipeline.toml; name a file of its own",
+                    n.config
+                )));
+            }
+            let file = base.get("road").and_then(|r| r.get("file")).and_then(|v| v.as_str()).map(PathBuf::from);
+            if let Some(f) = file.filter(|f| f.is_relative()) {
+                if abs(target.parent().unwrap_or(Path::new("."))) != abs(base_path.parent().unwrap_or(Path::new("."))) {
+                    return Err(at(&format!(
+                        "[nearest] config = {:?}: the base reads road.file = {:?} relative to its own folder, so the nearest configuration must be written there too (give config a path into the base's folder)",
+                        n.config, f
+                    )));
+                }
+            }
         }
         if !(file.morris.level > 0.0 && file.morris.level < 1.0) || file.morris.resamples == 0 {
             return Err(at(&format!(

@@ -56,13 +56,10 @@ pub enum Phase {
 /// The error of a point another task runs (never written: a task writes no output).
 const ELSEWHERE: &str = "run by another task";
 
-/// Checks a study file as `repro study FILE` does before any run (for `repro slurm --study`).
-pub fn check_file(path: &std::path::Path) -> Result<(), String> {
-    let study = Study::load(path)?;
-    let factors: Vec<Factor> = study.factors.iter().map(|f| f.factor.clone()).collect();
-    crate::gsa::morris_design(&factors, study.morris.trajectories, study.morris.levels, study.seed)
-        .map(|_| ())
-        .map_err(|e| format!("{}: [morris]: {e}", path.display()))
+/// Checks a study file as `repro study FILE --check` does, with every refusal (exit 2) and the
+/// cost printed (for `repro slurm --study`, before any script is written).
+pub fn check(env: &super::env::Env, path: &std::path::Path) -> anyhow::Result<i32> {
+    run(env, &Args { study: path.to_path_buf(), check: true, phase: None, task: None })
 }
 
 /// One run of the study.
@@ -104,24 +101,29 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let (mut trajectory_s, mut most, mut full) = (Vec::new(), base_s, Vec::new());
     let per = factors.len() + 1;
     for (i, v) in morris.values().iter().enumerate() {
-        let Some(p) = plan_of(v) else { continue };
         if i % per == 0 {
             trajectory_s.push(0.0);
         }
+        let Some(p) = plan_of(v) else { continue };
         if let Some(t) = trajectory_s.last_mut() {
             *t += ledger.add(&p).0;
         }
         full.push(cost::Ledger::new(&env.pipeline).add(&p).0);
         most = most.max(full[full.len() - 1]);
     }
-    let later = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2))
-        + study.curves.as_ref().map_or(0, |c| c.points * keep)
-        + study.nearest.as_ref().map_or(0, |n| n.evaluations + 1);
+    let spread = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
+    // The search nearest the paper runs its points one after another, in the assembly.
+    let serial = study.nearest.as_ref().map_or(0, |n| n.evaluations + 1);
+    let later = spread + serial;
     let planned = 1 + morris.runs() + later;
-    let on = |nodes: usize| (base_s + cost::makespan(&trajectory_s, nodes) + cost::makespan(&vec![most; later], nodes)) / 3600.0;
+    // On N nodes as `repro slurm --study` runs the design: trajectory t on task t mod N, the
+    // Sobol' and curve points likewise, then the search alone.
+    let on = |nodes: usize| {
+        (base_s + cost::round_robin(&trajectory_s, nodes) + cost::round_robin(&vec![most; spread], nodes) + serial as f64 * most) / 3600.0
+    };
     let hours = on(1);
     println!(
-        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all. Estimated on the {}-core reference machine, none cached: the base {base_s:.0} s, the Morris trajectories {:.2} h ({:.0}-{:.0} s each), the later runs (Sobol', curves, the search nearest the paper and its full run) at most {:.2} h ({later} at the costliest point's {most:.0} s); in all at most {hours:.2} h on one such machine, {:.2} h on 2, {:.2} h on 4, {:.2} h on 8 (trajectories and later runs spread over the nodes, one phase after the other)",
+        "{}: {} factors, Morris {} trajectories ({} runs), {} runs at most in all. Estimated by the cost model on the {}-core reference machine, from an empty cache: the base {base_s:.0} s, the Morris trajectories {:.2} h ({:.0}-{:.0} s each), the later runs (Sobol', curves, the search nearest the paper and its full run) up to {:.2} h ({later} at the costliest point's {most:.0} s); in all up to {hours:.2} h on one such machine, {:.2} h on 2, {:.2} h on 4, {:.2} h on 8 (as `repro slurm --study` runs it: trajectories and the Sobol' and curve points over the tasks, then the search alone)",
         a.study.display(),
         factors.len(),
         study.morris.trajectories,
@@ -129,7 +131,7 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
         planned,
         cost::REFERENCE_CORES,
         trajectory_s.iter().sum::<f64>() / 3600.0,
-        trajectory_s.iter().copied().fold(f64::INFINITY, f64::min),
+        trajectory_s.iter().copied().fold(f64::INFINITY, f64::min).min(trajectory_s.iter().copied().fold(0.0, f64::max)),
         trajectory_s.iter().copied().fold(0.0, f64::max),
         later as f64 * most / 3600.0,
         on(2),
@@ -196,8 +198,15 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let task_done = |t: crate::engine::Shard, phase: &str, runs: &[&Run]| -> i32 {
         let own: Vec<&&Run> = runs.iter().filter(|r| r.result.as_ref().err().is_none_or(|e| e != ELSEWHERE)).collect();
         let failed = own.iter().filter(|r| r.result.is_err()).count();
-        println!("task {}/{} of the {phase} phase: {} points run into the cache, {failed} failed", t.k(), t.n(), own.len());
-        i32::from(failed > 0)
+        // A point that fails is recorded by the assembly, which runs it again and goes on: the
+        // task succeeds, so that the arrays chained after it (afterok) run.
+        println!(
+            "task {}/{} of the {phase} phase: {} points run into the cache, {failed} failed (the assembly records them)",
+            t.k(),
+            t.n(),
+            own.len()
+        );
+        0
     };
     if let Some((Phase::Morris, t)) = share {
         let runs: Vec<Run> = morris.values().into_iter().map(|v| point("morris", v)).collect();

@@ -10,6 +10,10 @@
 //!   speed trend, a span trend or the share of case means with a COV below 10 %, as its distance
 //!   from the paper's side over the base's (at least the metric's resolution): 1 at the base.
 //!
+//! The tables' term counts verdicts, and "agrees" means the paper's value lies inside our
+//! interval: a configuration whose intervals are wider agrees more easily. The report prints the
+//! agreements beside the terms so that a reader sees which moved.
+//!
 //! The search starts from the nearest of the base and the runs that move only kept factors (the
 //! Sobol' and curve runs), then moves one kept factor at a time by a step of its normalised
 //! range (half of it first; a level factor by one level), in an order drawn from the seed,
@@ -61,7 +65,10 @@ pub fn search(
     let only_kept = |r: &&Run| r.values.iter().enumerate().all(|(i, v)| v.is_nan() || kept.contains(&i));
     let Some(start) = runs.iter().filter(only_kept).min_by(|a, b| d_of(a).total_cmp(&d_of(b))) else { return Vec::new() };
     let (mut x, mut best) = (start.values.clone(), d_of(start));
-    let mut seen: Vec<Vec<f64>> = runs.iter().map(|r| r.values.clone()).collect();
+    // A point is new when its configuration is (a level that sets the base's own value is the
+    // base again).
+    let text = |v: &[f64]| study.config(v).unwrap_or_default();
+    let mut seen: std::collections::BTreeSet<String> = runs.iter().map(|r| text(&r.values)).collect();
     let mut out: Vec<Run> = Vec::new();
     let mut rng = crate::rng::stream(study.seed, "gsa", "nearest-search");
     let mut step = 0.5;
@@ -81,10 +88,9 @@ pub fn search(
                 }
                 let mut y = x.clone();
                 y[i] = f.value(to);
-                if seen.iter().any(|s| same(s, &y)) {
+                if !seen.insert(text(&y)) {
                     continue;
                 }
-                seen.push(y.clone());
                 let r = point(y.clone());
                 let d = d_of(&r);
                 out.push(r);
@@ -114,10 +120,6 @@ fn moves(scale: Scale, u: f64, step: f64) -> Vec<f64> {
     let mut v: Vec<f64> = [u - step, u + step].into_iter().filter(|t| (-1e-12..=1.0 + 1e-12).contains(t)).map(|t| t.clamp(0.0, 1.0)).collect();
     v.dedup();
     v
-}
-
-fn same(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).all(|(x, y)| (x.is_nan() && y.is_nan()) || x == y)
 }
 
 /// The search's result: the nearest run, its distance term by term against the base's, and the
@@ -187,7 +189,7 @@ pub fn optimum(
          # the smallest distance to the paper's published statements ({d:.4}; the base {base_d:.4}). A reading\n\
          # that reproduces more of the paper's statements, offered under its own name: it is not the\n\
          # default, and pipeline.toml stays the paper run.\n{}\n\n{body}",
-        study.path.display(),
+        study.path.file_name().map_or_else(|| study.path.display().to_string(), |f| f.to_string_lossy().into_owned()),
         if moved.is_empty() { "#   (none: the base is the nearest)".to_string() } else { moved.join("\n") }
     );
     Some(Nearest {

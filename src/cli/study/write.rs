@@ -293,7 +293,7 @@ impl Outputs<'_> {
         let (d, d0) = (n.distance(), n.base_distance());
         let _ = writeln!(
             w,
-            "## The configuration nearest the paper\n\nA seeded search over the {} factors screening keeps, within their ranges, for the smallest distance to the paper's published statements ({} new points; `nearest.rs` gives the method). Run {} is the nearest: distance **{}** against the base's {}. It is written to `{}` and run fully into `results/{}/` (its REPORT.md); it is a reading, not the default.\n",
+            "## The configuration nearest the paper\n\nA seeded search over the {} factors screening keeps, within their ranges, for the smallest distance to the paper's published statements ({} new points; `nearest.rs` gives the method). Run {} is the nearest: distance **{}** against the base's {}. It is written to `{}` and, after this report, run fully into the folder `{}` of the results directory (its REPORT.md; `repro study` exits 1 if that run fails); it is a reading, not the default. The tables' term counts verdicts, and wider intervals agree more easily: the agreements below show which moved.\n",
             n.factors.len(),
             n.evaluated,
             n.run,
