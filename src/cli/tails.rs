@@ -8,6 +8,7 @@
 //! the most negative, the furthest above its case and the largest crossing); the three are case
 //! files `results/tails/*.toml` too, so `repro simulate` shows them (README).
 
+use crate::stage_figures::names;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -241,8 +242,8 @@ fn figure(
         y_label: "IM".into(),
         series: vec![
             Series::points("other crossings", pts(&|r| r.split.im > 0.0 && !far(r)), COLORS[0]),
-            Series::points("IM <= 0", pts(&|r| r.split.im <= 0.0), COLORS[1]),
-            Series::points("IM >= 3 x case mean", pts(&far), COLORS[2]),
+            Series::points("IM \u{2264} 0", pts(&|r| r.split.im <= 0.0), COLORS[1]),
+            Series::points("IM \u{2265} 3 \u{d7} case mean", pts(&far), COLORS[2]),
             {
                 let (lo, hi) = rows.iter().fold((0.0f64, 0.0f64), |(a, b), r| (a.min(r.split.truck_part), b.max(r.split.truck_part)));
                 Series::line("IM = truck part (no bridge part)", vec![(lo, lo), (hi, hi)], COLORS[4]).dashed()
@@ -265,7 +266,7 @@ fn figure(
         let mm = |v: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> { on.iter().map(|&n| (h.x_front_m[n], v(n) * 1e3)).collect() };
         let rq = |n: usize| static_under(bridge, &wheels, g, h.x_front_m[n], |c| h.tyre_force_n[c][n]);
         charts.push(Chart {
-            title: format!("{} (IM {:.3}, case mean {:.3}), girder {}", r.cell.id(), r.split.im, r.case_mean, r.girder),
+            title: format!("{} (IM {:.3}, case mean {:.3}), girder {}", names::case(&r.cell.id()), r.split.im, r.case_mean, r.girder),
             x_label: "front axle position (m)".into(),
             y_label: "mid-span deflection, downward (mm)".into(),
             series: vec![
@@ -277,7 +278,7 @@ fn figure(
         });
         let weight: f64 = wheels.iter().map(|w| w.2).sum();
         charts.push(Chart {
-            title: format!("{}: the truck's tyre forces", r.cell.id()),
+            title: format!("{}: the truck's tyre forces", names::case(&r.cell.id())),
             x_label: "front axle position (m)".into(),
             y_label: "sum of tyre forces / weight".into(),
             series: vec![Series::line(
