@@ -186,19 +186,26 @@ fn slurm_writes_an_array_and_an_assembly_job_with_absolute_paths() {
     }
 }
 
+/// A stand-in sbatch in `d/bin`: records its arguments in `d/sbatch.log` and answers like
+/// `sbatch --parsable` (job ids 101, 102, ..., each followed by `suffix`, e.g. ";cluster").
+/// The log's path and a PATH that finds it first.
 #[cfg(unix)]
-#[test]
-fn slurm_submit_chains_the_assembly_job_after_the_array() {
+fn fake_sbatch(d: &Dir, suffix: &str) -> (std::path::PathBuf, String) {
     use std::os::unix::fs::PermissionsExt;
-    let d = Dir::new(&reduced());
-    // A stand-in sbatch: records its arguments, answers like `sbatch --parsable`.
     let bin = d.path().join("bin");
     std::fs::create_dir(&bin).unwrap();
     let log = d.path().join("sbatch.log");
-    let fake = format!("#!/bin/sh\necho \"$@\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((100 + n));cluster\"\n", log.display(), log.display());
+    let fake = format!("#!/bin/sh\necho \"$@\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((100 + n)){suffix}\"\n", log.display(), log.display());
     std::fs::write(bin.join("sbatch"), fake).unwrap();
     std::fs::set_permissions(bin.join("sbatch"), std::fs::Permissions::from_mode(0o755)).unwrap();
-    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    (log, format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default()))
+}
+
+#[cfg(unix)]
+#[test]
+fn slurm_submit_chains_the_assembly_job_after_the_array() {
+    let d = Dir::new(&reduced());
+    let (log, path) = fake_sbatch(&d, ";cluster");
     let run = |args: &[&str]| Out(Command::new(env!("CARGO_BIN_EXE_repro")).args(args).current_dir(d.path()).env("PATH", &path).output().unwrap());
     let o = run(&["slurm", "--shards", "3", "--submit"]);
     assert_eq!(o.code(), 0, "{}", o.all());
@@ -283,7 +290,6 @@ fn a_writer_killed_before_its_rename_leaves_nothing_visible() {
 #[cfg(unix)]
 #[test]
 fn slurm_runs_a_study_as_two_arrays_and_an_assembly() {
-    use std::os::unix::fs::PermissionsExt;
     let d = Dir::new(&reduced());
     d.write(
         "small.toml",
@@ -302,13 +308,7 @@ fn slurm_runs_a_study_as_two_arrays_and_an_assembly() {
     assert!(assemble.trim_end().ends_with(&file) && !assemble.contains("--array"), "{assemble}");
     assert!(morris.contains(&format!("'{}'", root.join("cache").display())), "{morris}");
     // Submitted: the later array after every Morris task, the assembly after every later task.
-    let bin = d.path().join("bin");
-    std::fs::create_dir(&bin).unwrap();
-    let log = d.path().join("sbatch.log");
-    let fake = format!("#!/bin/sh\necho \"$@\" >> '{}'\nn=$(wc -l < '{}')\necho \"$((100 + n))\"\n", log.display(), log.display());
-    std::fs::write(bin.join("sbatch"), fake).unwrap();
-    std::fs::set_permissions(bin.join("sbatch"), std::fs::Permissions::from_mode(0o755)).unwrap();
-    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let (log, path) = fake_sbatch(&d, "");
     let o = Out(Command::new(env!("CARGO_BIN_EXE_repro"))
         .args(["slurm", "--study", "small.toml", "--shards", "3", "--submit"])
         .current_dir(d.path())

@@ -106,14 +106,7 @@ pub fn slurm(cli: &Paths, a: &SlurmArgs) -> anyhow::Result<i32> {
     let exe = std::env::current_exe().context("cannot find the repro binary's own path")?;
     let common =
         format!("{} --config {} --cache-dir {} --results-dir {} --figures-dir {}", sh(&exe), sh(&config), sh(&cache), sh(&results), sh(&figures));
-    let header = |name: &str, log: &str| {
-        let mut h = format!("#!/bin/bash\n#SBATCH --job-name={name}\n#SBATCH --cpus-per-task={}\n#SBATCH --time={}\n", a.cpus_per_task, a.time);
-        if let Some(p) = &a.partition {
-            h += &format!("#SBATCH --partition={p}\n");
-        }
-        h += &format!("#SBATCH --chdir={}\n#SBATCH --output={}\n", workdir.display(), out.join(log).display());
-        h
-    };
+    let header = |name: &str, log: &str| header(a, name, &workdir, &out.join(log));
     let n = a.shards;
     let pipeline = crate::stages::pipeline();
     let upstream = pipeline.stage(stage_coupled::ID).map(|s| s.deps().join(" ")).unwrap_or_default();
@@ -200,14 +193,7 @@ fn study_jobs(cli: &Paths, a: &SlurmArgs, study: &Path) -> anyhow::Result<i32> {
     );
     let n = a.shards;
     let header = |name: &str, log: &str, array: bool| {
-        let mut h = format!("#!/bin/bash\n#SBATCH --job-name={name}\n#SBATCH --cpus-per-task={}\n#SBATCH --time={}\n", a.cpus_per_task, a.time);
-        if let Some(p) = &a.partition {
-            h += &format!("#SBATCH --partition={p}\n");
-        }
-        if array {
-            h += &format!("#SBATCH --array=1-{n}\n");
-        }
-        h + &format!("#SBATCH --chdir={}\n#SBATCH --output={}\n", workdir.display(), out.join(log).display())
+        header(a, name, &workdir, &out.join(log)) + &if array { format!("#SBATCH --array=1-{n}\n") } else { String::new() }
     };
     let phase = |p: &str| {
         format!(
@@ -248,6 +234,16 @@ fn study_jobs(cli: &Paths, a: &SlurmArgs, study: &Path) -> anyhow::Result<i32> {
     println!("later_job={l} (array tasks 1-{n}, after every Morris task succeeds)");
     println!("assembly_job={s} (after every later task succeeds: repro study {})", file.display());
     Ok(0)
+}
+
+/// A batch script's `#SBATCH` header: the job's name, CPUs, time limit, partition, working
+/// folder and log.
+fn header(a: &SlurmArgs, name: &str, workdir: &Path, log: &Path) -> String {
+    let mut h = format!("#!/bin/bash\n#SBATCH --job-name={name}\n#SBATCH --cpus-per-task={}\n#SBATCH --time={}\n", a.cpus_per_task, a.time);
+    if let Some(p) = &a.partition {
+        h += &format!("#SBATCH --partition={p}\n");
+    }
+    h + &format!("#SBATCH --chdir={}\n#SBATCH --output={}\n", workdir.display(), log.display())
 }
 
 /// `sbatch --parsable ARGS`; the job id it prints (`id` or `id;cluster`).

@@ -74,7 +74,7 @@ fn steps(plan: &Plan) -> (f64, f64, f64) {
         plan.coupled.dt_s,
         plan.coupled.free_vibration_periods,
     );
-    let crossings = (d.bridges().len() * d.speeds_kmh.len() * d.load_cases.len() * d.road_classes.len() * d.replicates as usize) as f64;
+    let crossings = crate::study::cells(d).len() as f64;
     let per_bridge = (d.load_cases.len() * d.road_classes.len() * d.replicates as usize) as f64;
     let approach: f64 = d.speeds_kmh.iter().map(|&kmh| (plan.road.approach_m / (kmh / 3.6) / plan.coupled.dt_s).floor()).sum::<f64>()
         * per_bridge

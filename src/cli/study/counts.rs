@@ -109,21 +109,14 @@ fn non_positive(t: &Table, plan: &Plan) -> Result<(f64, f64), String> {
         t.strs(im::ROAD_CLASS).map_err(e)?,
         t.f64s(im::IM).map_err(e)?,
     );
-    let mut cases: BTreeMap<(i64, i64, u64, &str), Vec<bool>> = BTreeMap::new();
+    // Each case's rows, resampled within the case (`stats::bootstrap`, as the report does).
+    let mut cases: BTreeMap<(i64, i64, u64, &str), Vec<usize>> = BTreeMap::new();
     for i in (0..t.height()).filter(|&i| plan.design.main_bridges.contains(&(b[i] as u32))) {
-        cases.entry((b[i], l[i], s[i].to_bits(), c[i].as_str())).or_default().push(v[i] <= 0.0);
+        cases.entry((b[i], l[i], s[i].to_bits(), c[i].as_str())).or_default().push(i);
     }
-    let level = plan.statistics.bootstrap_level;
+    let cases: Vec<Vec<usize>> = cases.into_values().collect();
     let mut rng = crate::rng::stream(plan.seed, "study", "non-positive IMs");
-    let mut counts: Vec<f64> = (0..RESAMPLES)
-        .map(|_| {
-            cases
-                .values()
-                .map(|x| (0..x.len()).filter(|_| x[((crate::rng::uniform(&mut rng) * x.len() as f64) as usize).min(x.len() - 1)]).count())
-                .sum::<usize>() as f64
-        })
-        .collect();
-    counts.sort_by(f64::total_cmp);
-    let q = |p: f64| crate::gsa::quantile(&counts, p);
-    Ok((q((1.0 - level) / 2.0), q((1.0 + level) / 2.0)))
+    let counts: Vec<f64> =
+        (0..RESAMPLES).map(|_| crate::stats::bootstrap::resample(&cases, &mut rng).iter().filter(|&&i| v[i] <= 0.0).count() as f64).collect();
+    Ok(crate::stats::bootstrap::interval(&counts, plan.statistics.bootstrap_level))
 }

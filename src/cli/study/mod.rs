@@ -98,7 +98,7 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
     let base_plan = study.plan(&study.config(&vec![f64::NAN; factors.len()]).map_err(usage)?).map_err(usage)?;
     let mut ledger = cost::Ledger::new(&env.pipeline);
     let base_s = ledger.add(&base_plan).0;
-    let (mut trajectory_s, mut most, mut full) = (Vec::new(), base_s, Vec::new());
+    let (mut trajectory_s, mut full) = (Vec::new(), Vec::new());
     let per = factors.len() + 1;
     for (i, v) in morris.values().iter().enumerate() {
         if i % per == 0 {
@@ -109,8 +109,9 @@ pub fn run(env: &super::env::Env, a: &Args) -> anyhow::Result<i32> {
             *t += ledger.add(&p).0;
         }
         full.push(cost::Ledger::new(&env.pipeline).add(&p).0);
-        most = most.max(full[full.len() - 1]);
     }
+    // A later point's price, whichever factors screening keeps: the costliest point's.
+    let most = full.iter().copied().fold(base_s, f64::max);
     let spread = study.sobol.as_ref().map_or(0, |s| s.samples * (keep + 2)) + study.curves.as_ref().map_or(0, |c| c.points * keep);
     // The search nearest the paper runs its points one after another, in the assembly.
     let serial = study.nearest.as_ref().map_or(0, |n| n.evaluations + 1);

@@ -50,6 +50,16 @@ pub fn distance(m: &Metrics, base: &Metrics, deps: &[Departure]) -> f64 {
     terms(m, base, deps).iter().map(|t| t.1).sum()
 }
 
+/// A run's distance; None for a failed run or a distance that is not a number.
+fn run_distance(r: &Run, base: &Metrics, deps: &[Departure]) -> Option<f64> {
+    r.metrics().map(|m| distance(&m, base, deps)).filter(|d| !d.is_nan())
+}
+
+/// Whether a run moves no factor but the `kept` ones (the others at the base).
+fn moves_only(r: &Run, kept: &[usize]) -> bool {
+    r.values.iter().enumerate().all(|(i, v)| v.is_nan() || kept.contains(&i))
+}
+
 /// The search's runs, in order (the points it evaluated; a point it had seen is not run again).
 pub fn search(
     study: &Study,
@@ -61,9 +71,8 @@ pub fn search(
     point: &dyn Fn(Vec<f64>) -> Run,
 ) -> Vec<Run> {
     // A point that failed, or whose distance is not a number, is never the nearest.
-    let d_of = |r: &Run| r.metrics().map(|m| distance(&m, base, deps)).filter(|d| !d.is_nan()).unwrap_or(f64::INFINITY);
-    let only_kept = |r: &&Run| r.values.iter().enumerate().all(|(i, v)| v.is_nan() || kept.contains(&i));
-    let Some(start) = runs.iter().filter(only_kept).min_by(|a, b| d_of(a).total_cmp(&d_of(b))) else { return Vec::new() };
+    let d_of = |r: &Run| run_distance(r, base, deps).unwrap_or(f64::INFINITY);
+    let Some(start) = runs.iter().filter(|r| moves_only(r, kept)).min_by(|a, b| d_of(a).total_cmp(&d_of(b))) else { return Vec::new() };
     let (mut x, mut best) = (start.values.clone(), d_of(start));
     // A point is new when its configuration is (a level that sets the base's own value is the
     // base again).
@@ -164,13 +173,8 @@ pub fn optimum(
     deps: &[Departure],
     evaluated: usize,
 ) -> Option<Nearest> {
-    let d_of = |r: &Run| r.metrics().map(|m| distance(&m, base, deps)).filter(|d| !d.is_nan());
-    let candidates: Vec<(usize, f64)> = runs
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| r.values.iter().enumerate().all(|(i, v)| v.is_nan() || kept.contains(&i)))
-        .filter_map(|(i, r)| d_of(r).map(|d| (i, d)))
-        .collect();
+    let candidates: Vec<(usize, f64)> =
+        runs.iter().enumerate().filter(|(_, r)| moves_only(r, kept)).filter_map(|(i, r)| run_distance(r, base, deps).map(|d| (i, d))).collect();
     let &(best, d) = candidates.iter().min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))?;
     let metrics = runs[best].metrics()?;
     let base_d = distance(base, base, deps);
