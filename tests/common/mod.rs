@@ -85,3 +85,42 @@ pub fn metadata() -> serde_json::Value {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// The largest figure file a commit may hold.
+pub const LARGEST_FIGURE_BYTES: usize = 2_000_000;
+
+/// Every figure under `dir` (its SVGs and PNGs, at any depth) meets the publisher's artwork rules
+/// (`repro::plot::check`): text of 7 pt and lines of 0.25 pt at least at the declared width, a
+/// column's or the text's width, at most a page tall, text kept as text; each PNG at 600 dpi at
+/// that width, and no file over 2 MB. Returns how many figures it checked.
+pub fn assert_print_ready(dir: &Path) -> usize {
+    let mut n = 0;
+    for f in files(dir) {
+        let ext = f.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext != "svg" && ext != "png" {
+            continue;
+        }
+        let bytes = std::fs::read(&f).unwrap();
+        assert!(bytes.len() <= LARGEST_FIGURE_BYTES, "{}: {} bytes, over 2 MB", f.display(), bytes.len());
+        if ext == "svg" {
+            let defects = repro::plot::check::print_defects(&bytes);
+            assert!(defects.is_empty(), "{}: {defects:#?}", f.display());
+            n += 1;
+        } else {
+            let (w, dpi) = repro::plot::check::png_resolution(&bytes).unwrap_or_else(|| panic!("{}: no resolution in the PNG", f.display()));
+            assert!((dpi - repro::plot::DPI).abs() < 0.5, "{}: {dpi} dpi", f.display());
+            let widths = [repro::plot::Print::Single, repro::plot::Print::Double].map(|p| (p.mm() / 25.4 * repro::plot::DPI).round() as u32);
+            assert!(widths.contains(&w), "{}: {w} px wide, not 600 dpi at a column's or the text's width", f.display());
+        }
+    }
+    n
+}
+
+/// The PNG pages of the figure `stem` in `dir`: `stem.png`, or `stem_p1.png`, `stem_p2.png`, ...
+pub fn pages(dir: &Path, stem: &str) -> Vec<PathBuf> {
+    let one = dir.join(format!("{stem}.png"));
+    if one.exists() {
+        return vec![one];
+    }
+    (1..).map(|k| dir.join(format!("{stem}_p{k}.png"))).take_while(|p| p.exists()).collect()
+}

@@ -10,6 +10,8 @@
 //! first corner of its plot that holds no data, or above the data when none does ([`Layout`]
 //! records where, for the tests). No file is written here; stages and the CLI do that.
 
+pub mod check;
+pub mod glyph;
 pub mod tornado;
 
 use std::sync::Once;
@@ -43,34 +45,122 @@ pub const COLORS: [RGBColor; 8] = [
     RGBColor(120, 120, 120),
 ];
 
+/// A marker shape drawn at every point of a series and in its key row: with the line style, what
+/// tells series apart in greyscale print (issue 34).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Marker {
+    None,
+    Circle,
+    Square,
+    Triangle,
+    Diamond,
+    Cross,
+}
+
+/// A line style: solid, or a dash pattern (dash, gap) in drawing units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Dash {
+    Solid,
+    Dashed,
+    Dotted,
+    LongDash,
+}
+
+impl Dash {
+    /// The (dash, gap) lengths, in drawing units; None for a solid line.
+    pub fn pattern(self) -> Option<(u32, u32)> {
+        match self {
+            Dash::Solid => None,
+            Dash::Dashed => Some((6, 4)),
+            Dash::Dotted => Some((2, 3)),
+            Dash::LongDash => Some((13, 4)),
+        }
+    }
+}
+
+/// How a series looks: its colour, marker and line style, one value per class, load case or
+/// named line, so that it looks the same in every figure of every run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Style {
+    pub color: RGBColor,
+    pub marker: Marker,
+    pub dash: Dash,
+}
+
+/// A colour's luminance (Rec. 709 weights on the 0-255 channels): what it prints as in greyscale.
+pub fn luminance(c: RGBColor) -> f64 {
+    0.2126 * c.0 as f64 + 0.7152 * c.1 as f64 + 0.0722 * c.2 as f64
+}
+
 #[derive(Debug, Clone)]
 pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
     pub color: RGBColor,
-    pub dashed: bool,
-    pub markers: bool,
+    pub dash: Dash,
+    pub marker: Marker,
     /// Markers only, no line between them (a scatter).
     pub points_only: bool,
     /// An interval (lo, hi) at each point (a bootstrap interval, say): a shaded band about a
     /// line, error bars on a scatter; empty for none.
     pub band: Vec<(f64, f64)>,
+    /// A key panel's heading row: its label and no symbol (it groups the rows below it).
+    pub heading: bool,
 }
 
 impl Series {
+    /// A key row for a shaded band: a series whose one interval is unset draws as a swatch.
+    pub fn is_swatch(&self) -> bool {
+        !self.band.is_empty() && self.points.iter().all(|p| !p.1.is_finite())
+    }
+}
+
+impl Series {
+    /// A key panel's heading: words over the rows that follow, without a symbol.
+    pub fn heading(label: &str) -> Self {
+        Series { heading: true, ..Series::line(label, Vec::new(), RGBColor(255, 255, 255)) }
+    }
     pub fn line(label: &str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Series { label: label.to_string(), points, color, dashed: false, markers: false, points_only: false, band: Vec::new() }
+        Series {
+            label: label.to_string(),
+            points,
+            color,
+            dash: Dash::Solid,
+            marker: Marker::None,
+            points_only: false,
+            band: Vec::new(),
+            heading: false,
+        }
     }
     /// A scatter: a small marker at every point, no line.
     pub fn points(label: &str, points: Vec<(f64, f64)>, color: RGBColor) -> Self {
-        Series { label: label.to_string(), points, color, dashed: false, markers: true, points_only: true, band: Vec::new() }
+        Series {
+            label: label.to_string(),
+            points,
+            color,
+            dash: Dash::Solid,
+            marker: Marker::Circle,
+            points_only: true,
+            band: Vec::new(),
+            heading: false,
+        }
     }
+    /// Circles at the points, unless the series has a marker already.
     pub fn with_markers(mut self) -> Self {
-        self.markers = true;
+        if self.marker == Marker::None {
+            self.marker = Marker::Circle;
+        }
         self
     }
     pub fn dashed(mut self) -> Self {
-        self.dashed = true;
+        self.dash = Dash::Dashed;
+        self
+    }
+    /// The colour, marker and line style of `style` (a scatter keeps no line, so its dash is moot).
+    pub fn styled(mut self, style: Style) -> Self {
+        self.color = style.color;
+        self.marker = style.marker;
+        self.dash = style.dash;
         self
     }
     /// The interval (lo, hi) at each point, in the points' order.
@@ -82,6 +172,10 @@ impl Series {
     /// The band's edges as (x, lo) and (x, hi) points.
     fn band_edges(&self) -> impl DoubleEndedIterator<Item = ((f64, f64), (f64, f64))> + '_ {
         self.points.iter().zip(&self.band).map(|(p, b)| ((p.0, b.0), (p.0, b.1)))
+    }
+    /// How it prints: colour, marker and line style.
+    pub fn style(&self) -> Style {
+        Style { color: self.color, marker: self.marker, dash: if self.points_only { Dash::Solid } else { self.dash } }
     }
 }
 
@@ -104,6 +198,9 @@ pub struct Chart {
     pub y_range: Option<(f64, f64)>,
     /// Category names for an x axis of integer positions 0, 1, ...
     pub x_categories: Option<Vec<String>>,
+    /// Category names for a y axis of integer positions 0, 1, ... (rows of a dot plot; set
+    /// `y_range` to (-0.5, n - 0.5)).
+    pub y_categories: Option<Vec<String>>,
     /// Filled cells (x0, x1, y0, y1, value) coloured blue (negative) to red (positive) by
     /// value / max |value|: a field on a grid, e.g. a mode shape on the deck.
     pub cells: Vec<(f64, f64, f64, f64, f64)>,
@@ -114,6 +211,9 @@ pub struct Chart {
     pub legend_only: bool,
     /// A colour bar for `cells`, right of the plot, with this label above it.
     pub colorbar: Option<String>,
+    /// The y scale is the figure's, shared with its other `same_y` panels: they get one
+    /// headroom for their legends, the largest any of them needs.
+    pub same_y: bool,
 }
 
 /// Diverging colour for v in [-1, 1].
@@ -202,6 +302,10 @@ fn inside(r: Rect, p: (i32, i32)) -> bool {
 
 /// Legend font size, and the legend's rows and width estimated from the font's advances.
 const LEGEND_FONT: f64 = 12.0;
+/// A panel's title.
+const TITLE_FONT: f64 = 14.0;
+/// Tick labels and axis labels.
+const AXIS_FONT: f64 = 12.0;
 
 fn legend_size<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &Chart) -> Option<(i32, i32)> {
     let labels: Vec<&str> =
@@ -262,8 +366,8 @@ fn with_headroom(y: (f64, f64), headroom: f64) -> (f64, f64) {
 /// lower right) whose box holds no data pixel; failing all four, the y range grows (a quarter of
 /// its height at a time) until an upper corner is free. Returns the headroom and the legend's box
 /// relative to the plotting area's top left.
-fn place_legend(c: &Chart, w: u32, h: u32) -> Result<(f64, Option<Rect>), PlotError> {
-    for headroom in [0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0] {
+fn place_legend(c: &Chart, w: u32, h: u32, least: f64) -> Result<(f64, Option<Rect>), PlotError> {
+    for headroom in [0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0].into_iter().filter(|h| *h >= least) {
         let mut svg = String::new();
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         let l = draw_at(&root, c, headroom, None)?;
@@ -283,7 +387,9 @@ fn place_legend(c: &Chart, w: u32, h: u32) -> Result<(f64, Option<Rect>), PlotEr
             }
         }
     }
-    Ok((2.0, None))
+    // No corner holds it even with the data squeezed to a third of the height: the legend is
+    // wider or taller than the plot. Drawn anyway it would cover data, so it is an error.
+    Err(PlotError::Draw(format!("the legend of {:?} fits in no corner of its plot: give the figure larger cells or shorter labels", c.title)))
 }
 
 /// A panel holding only the figure's legend: one row per labelled series, centred.
@@ -291,47 +397,80 @@ fn draw_legend_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord:
     let e = |e: &dyn std::fmt::Display| PlotError::Draw(e.to_string());
     let (w, h) = area.dim_in_pixel();
     let rows: Vec<&Series> = c.series.iter().filter(|s| !s.label.is_empty()).collect();
-    let (lw, lh) = legend_size(area, c).unwrap_or((0, 0));
-    let (x0, y0) = ((w as i32 - lw) / 2, (h as i32 - lh) / 2);
-    let style = TextStyle::from(("sans-serif", LEGEND_FONT + 2.0)).color(&BLACK);
+    let font: TextStyle = ("sans-serif", LEGEND_FONT).into();
+    let width = |t: &str| area.estimate_text_size(t, &font).map_or(8 * t.len() as u32, |t| t.0) as i32;
+    let lw = rows.iter().map(|s| width(&s.label) + if s.heading { 0 } else { 28 }).max().unwrap_or(0);
+    // Rows 21 units apart, closer when the panel is short, never closer than the text's height.
+    let pitch = (21).min((h as i32 - 8) / rows.len().max(1) as i32);
+    if pitch < LEGEND_FONT as i32 + 3 || lw > w as i32 {
+        return Err(PlotError::Draw(format!(
+            "the key's {} rows ({lw} units wide) do not fit its panel of {w} x {h} units: give the figure larger cells",
+            rows.len()
+        )));
+    }
+    let (x0, y0) = ((w as i32 - lw) / 2, (h as i32 - pitch * rows.len() as i32) / 2 + pitch / 2);
+    let style = TextStyle::from(font.clone()).color(&BLACK);
+    let base = area.get_base_pixel();
+    let mut labels = Vec::new();
     for (k, s) in rows.iter().enumerate() {
-        let y = y0 + 8 + k as i32 * (LEGEND_FONT as i32 + 9);
-        let st = ShapeStyle { color: s.color.to_rgba(), filled: false, stroke_width: 2 };
-        if s.points_only {
-            area.draw(&Circle::new((x0 + 10, y), 3, s.color.filled())).map_err(|x| e(&x))?;
-        } else if !s.band.is_empty() && s.points.iter().all(|p| !p.1.is_finite()) {
+        let y = y0 + k as i32 * pitch;
+        // A heading's words start in the symbols' column.
+        let tx = if s.heading { x0 } else { x0 + 28 };
+        if s.heading {
+            // Words only.
+        } else if s.is_swatch() {
             // A key's swatch for the bands.
             area.draw(&Rectangle::new([(x0, y - 5), (x0 + 20, y + 5)], s.color.mix(0.3).filled())).map_err(|x| e(&x))?;
-        } else if s.dashed {
-            area.draw(&PathElement::new(vec![(x0, y), (x0 + 7, y)], st)).map_err(|x| e(&x))?;
-            area.draw(&PathElement::new(vec![(x0 + 12, y), (x0 + 20, y)], st)).map_err(|x| e(&x))?;
         } else {
-            area.draw(&PathElement::new(vec![(x0, y), (x0 + 20, y)], st)).map_err(|x| e(&x))?;
+            area.draw(&glyph::key((x0, y), s.style(), s.points_only)).map_err(|x| e(&x))?;
         }
-        area.draw(&Text::new(s.label.clone(), (x0 + 28, y - LEGEND_FONT as i32 / 2 - 1), style.clone())).map_err(|x| e(&x))?;
+        let top = y - LEGEND_FONT as i32 / 2 - 1;
+        area.draw(&Text::new(s.label.clone(), (tx, top), style.clone())).map_err(|x| e(&x))?;
+        labels.push((base.0 + x0, base.1 + top, base.0 + tx + width(&s.label), base.1 + top + LEGEND_FONT as i32 + 2));
     }
-    let base = area.get_base_pixel();
-    let font: TextStyle = ("sans-serif", LEGEND_FONT + 2.0).into();
-    let labels = rows
-        .iter()
-        .enumerate()
-        .map(|(k, s)| {
-            let y = base.1 + y0 + 8 + k as i32 * (LEGEND_FONT as i32 + 9);
-            let tw = area.estimate_text_size(&s.label, &font).map_or(8 * s.label.len() as u32, |t| t.0) as i32;
-            (base.0 + x0, y - LEGEND_FONT as i32 / 2 - 1, base.0 + x0 + 28 + tw, y + LEGEND_FONT as i32 / 2 + 2)
-        })
-        .collect();
     let whole = (base.0, base.1, base.0 + w as i32, base.1 + h as i32);
     Ok(Layout { title: c.title.clone(), area: whole, labels, plot: whole, legend: None, data: Vec::new() })
 }
 
-fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, c: &Chart) -> Result<Layout, PlotError> {
-    if c.legend_only {
-        return draw_legend_panel(area, c);
+/// Draws every chart in its area: each legend where `place_legend` puts it, the `same_y`
+/// charts with one headroom (the largest any of them needs), so their scales stay one.
+fn draw_all<DB: DrawingBackend>(areas: &[DrawingArea<DB, plotters::coord::Shift>], charts: &[Chart]) -> Result<Vec<Layout>, PlotError> {
+    let mut least = 0.0;
+    let placed = loop {
+        let placed: Vec<(f64, Option<Rect>)> = areas
+            .iter()
+            .zip(charts)
+            .map(|(a, c)| {
+                let (w, h) = a.dim_in_pixel();
+                if c.legend_only {
+                    Ok((0.0, None))
+                } else {
+                    place_legend(c, w, h, if c.same_y { least } else { 0.0 })
+                }
+            })
+            .collect::<Result<_, PlotError>>()?;
+        let most = placed.iter().zip(charts).filter(|(_, c)| c.same_y).map(|(p, _)| p.0).fold(0.0, f64::max);
+        if most <= least {
+            break placed;
+        }
+        least = most;
+    };
+    areas
+        .iter()
+        .zip(charts)
+        .zip(placed)
+        .map(|((a, c), (headroom, legend))| if c.legend_only { draw_legend_panel(a, c) } else { draw_at(a, c, headroom, Some(legend)) })
+        .collect()
+}
+
+/// The name of category `v` (an integer position), or nothing between positions.
+fn category(names: &[String], v: f64) -> String {
+    let i = v.round();
+    if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+        names[i as usize].clone()
+    } else {
+        String::new()
     }
-    let (w, h) = area.dim_in_pixel();
-    let (headroom, legend) = place_legend(c, w, h)?;
-    draw_at(area, c, headroom, Some(legend))
 }
 
 /// Draws a chart with `headroom` above its data; `legend`: None measures only (nothing of the
@@ -345,35 +484,42 @@ fn draw_at<DB: DrawingBackend>(
     let e = |e: &dyn std::fmt::Display| PlotError::Draw(e.to_string());
     let ((x0, x1), y) = extent(c);
     let (y0, y1) = with_headroom(y, headroom);
+    // Room for the y axis's labels: numbers, or the longest category name.
+    let font: TextStyle = ("sans-serif", AXIS_FONT).into();
+    let y_area = c.y_categories.as_ref().map_or(46, |names| {
+        names.iter().map(|n| area.estimate_text_size(n, &font).map_or(8 * n.len() as u32, |t| t.0)).max().unwrap_or(0) as i32 + 12
+    });
     let mut chart = ChartBuilder::on(area)
-        .caption(&c.title, ("sans-serif", 17))
+        .caption(&c.title, ("sans-serif", TITLE_FONT))
         .margin(8)
-        .margin_right(if c.colorbar.is_some() { 64 } else { 8 })
-        .x_label_area_size(38)
-        .y_label_area_size(58)
+        // Room on the right for the last tick label's half, or for the colour bar.
+        .margin_right(if c.colorbar.is_some() { 64 } else { 16 })
+        .x_label_area_size(30)
+        .y_label_area_size(y_area)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|x| e(&x))?;
     let cats = c.x_categories.clone();
+    let rows = c.y_categories.clone();
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(c.x_label.as_str())
         .y_desc(c.y_label.as_str())
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
-        .light_line_style(RGBColor(235, 235, 235));
+        .label_style(("sans-serif", AXIS_FONT))
+        .axis_desc_style(("sans-serif", AXIS_FONT))
+        .bold_line_style(RGBColor(222, 222, 222))
+        .light_line_style(RGBColor(240, 240, 240));
     let num = |v: &f64| axis_tick(*v);
-    mesh.y_label_formatter(&num).max_light_lines(1);
+    let row_name = move |v: &f64| rows.as_deref().map_or(String::new(), |names| category(names, *v));
+    if let Some(names) = &c.y_categories {
+        mesh.y_label_formatter(&row_name).max_light_lines(1).y_labels(names.len() * 2 + 1);
+    } else {
+        mesh.y_label_formatter(&num).max_light_lines(1).y_labels(6);
+    }
     if c.x_categories.is_none() {
-        mesh.x_label_formatter(&num);
+        // Five or six round ticks: more crowd a panel's 7 pt labels into each other.
+        mesh.x_label_formatter(&num).x_labels(6);
     }
     let fmt = move |v: &f64| match &cats {
-        Some(names) => {
-            let i = v.round();
-            if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
-                names[i as usize].clone()
-            } else {
-                String::new()
-            }
-        }
+        Some(names) => category(names, *v),
         None => axis_tick(*v),
     };
     if c.x_categories.is_some() {
@@ -388,7 +534,7 @@ fn draw_at<DB: DrawingBackend>(
         let grid = ShapeStyle { color: RGBColor(200, 200, 200).to_rgba(), filled: false, stroke_width: 1 };
         chart.draw_series(ticks.iter().map(|&t| PathElement::new(vec![(t, y0), (t, y1)], grid))).map_err(|x| e(&x))?;
         let base = area.get_base_pixel();
-        let style = TextStyle::from(("sans-serif", 13))
+        let style = TextStyle::from(("sans-serif", AXIS_FONT))
             .color(&BLACK)
             .pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Center, plotters::style::text_anchor::VPos::Top));
         for &t in ticks {
@@ -435,30 +581,25 @@ fn draw_at<DB: DrawingBackend>(
                     area.draw(&PathElement::new(vec![(px - 4, py), (px + 4, py)], thin)).map_err(|x| e(&x))?;
                 }
             }
-            let anno = chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 2, color.mix(0.6).filled()))).map_err(|x| e(&x))?;
+            let st = s.style();
+            let anno = chart.draw_series(s.points.iter().map(|&p| glyph::marker(p, st, 2, 0.6))).map_err(|x| e(&x))?;
             // An unlabelled series has no row in the legend.
             if !s.label.is_empty() {
-                anno.label(s.label.as_str()).legend(move |(x, y)| Circle::new((x + 8, y), 3, color.filled()));
+                anno.label(s.label.as_str()).legend(move |(x, y)| glyph::key((x - 2, y), st, true));
             }
             continue;
         }
-        let anno = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style)).map_err(|x| e(&x))?
-        } else {
-            chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?
+        let anno = match s.dash.pattern() {
+            Some((d, g)) => chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), d, g, style)).map_err(|x| e(&x))?,
+            None => chart.draw_series(LineSeries::new(s.points.iter().copied(), style)).map_err(|x| e(&x))?,
         };
+        let st = s.style();
         if !s.label.is_empty() {
-            // A dashed series' row shows a dash, a gap and a dash; a solid one, one line.
-            let gap = if s.dashed { 4 } else { 0 };
-            anno.label(s.label.as_str()).legend(move |(x, y)| {
-                let st = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (8 - gap / 2, 0)], st)
-                    + PathElement::new(vec![(8 + gap / 2, 0), (16, 0)], st)
-            });
+            // The row shows the series' line style with its marker in the middle.
+            anno.label(s.label.as_str()).legend(move |(x, y)| glyph::key((x - 2, y), st, false));
         }
-        if s.markers {
-            chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|x| e(&x))?;
+        if s.marker != Marker::None {
+            chart.draw_series(s.points.iter().map(|&p| glyph::marker(p, st, 3, 1.0))).map_err(|x| e(&x))?;
         }
     }
     let (px, py) = chart.plotting_area().get_pixel_range();
@@ -491,7 +632,7 @@ fn draw_at<DB: DrawingBackend>(
     // The title's box, as plotters centres the caption in the panel below its margin.
     let (w, h) = area.dim_in_pixel();
     let base = area.get_base_pixel();
-    let font: TextStyle = ("sans-serif", 17).into();
+    let font: TextStyle = ("sans-serif", TITLE_FONT).into();
     let (tw, th) = area.estimate_text_size(&c.title, &font).map_or((8 * c.title.len() as u32, 17), |t| t);
     let x = base.0 + (w as i32 - tw as i32) / 2;
     let labels = if c.title.is_empty() { Vec::new() } else { vec![(x, base.1 + 8, x + tw as i32, base.1 + 8 + th as i32)] };
@@ -516,27 +657,50 @@ impl Print {
     }
 }
 
-/// The smallest text the charts draw (the legend's), in drawing units.
-pub const SMALLEST_FONT: f64 = LEGEND_FONT;
-/// The smallest text a printed figure may have: 6 pt (2.12 mm).
-pub const SMALLEST_PRINTED_MM: f64 = 6.0 * 25.4 / 72.0;
+/// The smallest text the charts draw (the legend's), as the drawing's font size in drawing
+/// units: plotters writes a style's size divided by 1.24 as the SVG `font-size` (its em).
+pub const SMALLEST_FONT: f64 = LEGEND_FONT / PLOTTERS_EM;
+/// plotters' ratio of a text style's size to the em it draws.
+pub const PLOTTERS_EM: f64 = 1.24;
+/// The smallest text a printed figure may have: 7 pt (2.47 mm), the publisher's size for normal
+/// text at the finished size.
+pub const SMALLEST_PRINTED_MM: f64 = 7.0 * 25.4 / 72.0;
+/// The thinnest line a printed figure may have: 0.25 pt.
+pub const THINNEST_PRINTED_MM: f64 = 0.25 * 25.4 / 72.0;
+/// The tallest figure a page holds, in millimetres.
+pub const PAGE_HEIGHT_MM: f64 = 240.0;
+/// The PNG's resolution at its print width, in dots per inch.
+pub const DPI: f64 = 600.0;
 
-/// The drawing's scale: a figure `w` pixels wide, printed at `print`, is drawn on a canvas `scale`
-/// times smaller and rasterised `scale` times larger, so that its smallest text prints at 6 pt
-/// (never below 1: a small picture is not blown up).
+/// The drawing's scale: a figure `w` units wide on its cells, printed at `print`, is drawn on a
+/// canvas `scale` times smaller, so that its smallest text prints at 7 pt (never below 1: a
+/// small picture is not blown up).
 pub fn scale(w: u32, print: Print) -> f64 {
     (w as f64 * SMALLEST_PRINTED_MM / (SMALLEST_FONT * print.mm())).max(1.0)
 }
 
-/// The canvas a grid of `cols` columns of `cell` pixels is drawn on, in drawing units, with the
-/// picture's size in pixels and the scale between them.
+/// The canvas a grid of `cols` columns of `cell` units is drawn on, in drawing units, with the
+/// PNG's size in pixels (600 dpi at the print width), the grid and the scale.
 pub(crate) fn canvas(n: usize, cols: usize, cell: (u32, u32), print: Print) -> ((u32, u32), (u32, u32), usize, usize, f64) {
     let cols = cols.clamp(1, n.max(1));
     let rows = n.div_ceil(cols).max(1);
     let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);
     let s = scale(w, print);
     // Down, so that the smallest text is never below its size by rounding.
-    (((w as f64 / s).floor() as u32, (h as f64 / s).floor() as u32), (w, h), rows, cols, s)
+    let units = ((w as f64 / s).floor() as u32, (h as f64 / s).floor() as u32);
+    (units, pixels(units, print), rows, cols, s)
+}
+
+/// The PNG's size for a drawing of `units`: 600 dpi at the print width, in proportion.
+pub(crate) fn pixels(units: (u32, u32), print: Print) -> (u32, u32) {
+    let w = (print.mm() / 25.4 * DPI).round();
+    (w as u32, (w * units.1 as f64 / units.0 as f64).round() as u32)
+}
+
+/// A figure's printed size in millimetres, at its print width.
+pub fn printed_mm(charts: usize, cols: usize, cell: (u32, u32), print: Print) -> (f64, f64) {
+    let ((w, h), ..) = canvas(charts, cols, cell, print);
+    (print.mm(), print.mm() * h as f64 / w as f64)
 }
 
 /// The colour bar of `cells`' diverging scale, right of the plot `plot` (in the root's pixels):
@@ -565,7 +729,7 @@ fn colorbar<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, 
     let above = TextStyle::from(("sans-serif", LEGEND_FONT))
         .color(&BLACK)
         .pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Center, plotters::style::text_anchor::VPos::Bottom));
-    area.draw(&Text::new(label.to_string(), (x0 + 6, top - 3), above)).map_err(|x| e(&x))?;
+    area.draw(&Text::new(label.to_string(), (x0 + 6, top - 7), above)).map_err(|x| e(&x))?;
     Ok(())
 }
 
@@ -577,7 +741,7 @@ pub fn layouts(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) ->
     let mut svg = String::new();
     let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
     let areas = root.split_evenly((rows, cols));
-    areas.iter().zip(charts).map(|(a, c)| draw(a, c)).collect()
+    draw_all(&areas, charts)
 }
 
 /// A figure twice from one drawing: SVG (its text as outlines of the embedded font, so it looks
@@ -608,12 +772,40 @@ pub fn picture_at(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print)
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| PlotError::Draw(e.to_string()))?;
         let areas = root.split_evenly((rows, cols));
-        for (a, c) in areas.iter().zip(charts) {
-            draw(a, c)?;
-        }
+        draw_all(&areas, charts)?;
         root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
     }
     render_at(&svg, (w, h), px, print)
+}
+
+/// How many rows of `cell`s in `cols` columns a page holds at `print`'s width (at least one).
+pub fn rows_per_page(cols: usize, cell: (u32, u32), print: Print) -> usize {
+    let row_mm = print.mm() * cell.1 as f64 / (cell.0 as f64 * cols.max(1) as f64);
+    ((PAGE_HEIGHT_MM / row_mm).floor() as usize).max(1)
+}
+
+/// Charts as `picture_at` lays them out, split into pages of whole rows, each at most a page
+/// tall: one picture for a figure that fits a page.
+pub fn pages(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) -> Result<Vec<Picture>, PlotError> {
+    let per = rows_per_page(cols, cell, print) * cols.max(1);
+    if charts.is_empty() {
+        return Ok(vec![picture_at(charts, cols, cell, print)?]);
+    }
+    charts.chunks(per).map(|page| picture_at(page, cols, cell, print)).collect()
+}
+
+/// The file stems of a figure's `n` pages: `stem` for one page, `stem_p1`, `stem_p2`, ... for more.
+pub fn page_stems(stem: &str, n: usize) -> Vec<String> {
+    if n == 1 {
+        vec![stem.to_string()]
+    } else {
+        (1..=n).map(|k| format!("{stem}_p{k}")).collect()
+    }
+}
+
+/// Whether the file stem `file` is the figure `stem` or one of its pages (`stem_p1`, ...).
+pub fn is_page_of(file: &str, stem: &str) -> bool {
+    file == stem || file.strip_prefix(stem).and_then(|r| r.strip_prefix("_p")).is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
 }
 
 /// The fonts text is laid out with: the embedded DejaVu Sans only, never the host's.
@@ -632,31 +824,37 @@ pub fn render(svg: &str, w: u32, h: u32) -> Result<Picture, PlotError> {
     render_at(svg, (w, h), (w, h), Print::Double)
 }
 
-/// `render` of a drawing of `canvas` units into a PNG of `px` pixels; the SVG says its printed
-/// size: `print`'s width, in millimetres, and the height in proportion.
+/// `render` of a drawing of `canvas` units into a PNG of `px` pixels. The published SVG is the
+/// drawing itself, its text kept as text (searchable) in the embedded font's family, sized in
+/// millimetres at `print`'s width; the PNG is rasterised from it by resvg with that font.
 pub(crate) fn render_at(svg: &str, canvas: (u32, u32), px: (u32, u32), print: Print) -> Result<Picture, PlotError> {
     let fonts = fonts();
     let resolvers = resvg::usvg::Resolvers { font: &fonts, ..Default::default() };
     let opt = resvg::usvg::Options { font_family: "DejaVu Sans".into(), ..Default::default() };
     let tree = resvg::usvg::Tree::from_str(svg, &opt, &resolvers).map_err(|e| PlotError::Draw(format!("SVG: {e}")))?;
-    let out = tree.to_string(&resvg::usvg::WriteOptions::default());
     let (w_mm, h_mm) = (print.mm(), print.mm() * canvas.1 as f64 / canvas.0 as f64);
-    let sized = format!("width=\"{w_mm}mm\" height=\"{h_mm:.1}mm\" viewBox=\"0 0 {} {}\"", canvas.0, canvas.1);
-    let out = out.replacen(&format!("<svg width=\"{}\" height=\"{}\"", canvas.0, canvas.1), &format!("<svg {sized}"), 1);
+    let sized = format!("width=\"{w_mm}mm\" height=\"{h_mm:.1}mm\"");
+    let out = svg
+        .replacen(&format!("<svg width=\"{}\" height=\"{}\"", canvas.0, canvas.1), &format!("<svg {sized}"), 1)
+        .replace("font-family=\"sans-serif\"", "font-family=\"DejaVu Sans, sans-serif\"");
     let (w, h) = px;
     let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).ok_or_else(|| PlotError::Draw(format!("a {w} x {h} picture")))?;
     pixmap.fill(resvg::tiny_skia::Color::WHITE);
     let t = resvg::tiny_skia::Transform::from_scale(w as f32 / canvas.0 as f32, h as f32 / canvas.1 as f32);
     resvg::render(&tree, t, &mut pixmap.as_mut());
     let rgb: Vec<u8> = pixmap.data().chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
-    Ok(Picture { svg: out.into_bytes(), png: encode(&rgb, w, h)? })
+    let dpi = w as f64 / (w_mm / 25.4);
+    Ok(Picture { svg: out.into_bytes(), png: encode(&rgb, w, h, dpi)? })
 }
 
 /// RGB pixels as PNG bytes (best compression, deterministic).
-fn encode(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, PlotError> {
+fn encode(rgb: &[u8], w: u32, h: u32, dpi: f64) -> Result<Vec<u8>, PlotError> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
+        // The resolution at the print width, in the file (pHYs: pixels per metre).
+        let ppm = (dpi / 0.0254).round() as u32;
+        enc.set_pixel_dims(Some(png::PixelDimensions { xppu: ppm, yppu: ppm, unit: png::Unit::Meter }));
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_compression(png::Compression::Best);
@@ -733,28 +931,48 @@ mod tests {
         }
     }
 
+    /// A chart of every kind of text the charts draw: a title, ticks, axis labels, a legend, a
+    /// colour bar, and a key panel beside it.
+    fn every_text() -> Vec<Chart> {
+        let line = Series::line("a line", (0..20).map(|i| (i as f64, (i as f64 / 3.0).sin())).collect(), COLORS[0]).with_markers();
+        let dashed = Series::line("a dashed line", (0..20).map(|i| (i as f64, (i as f64 / 4.0).cos())).collect(), COLORS[1]).dashed();
+        let chart = Chart {
+            title: "(a) a title".into(),
+            x_label: "x (m)".into(),
+            y_label: "y (mm)".into(),
+            series: vec![line.clone(), dashed.clone()],
+            cells: vec![(0.0, 1.0, -1.0, -0.5, 0.3)],
+            colorbar: Some("w".into()),
+            x_ticks: Some(vec![0.0, 10.0, 19.0]),
+            ..Default::default()
+        };
+        let key = Chart { title: "key".into(), series: vec![line, dashed], legend_only: true, ..Default::default() };
+        vec![chart.clone(), chart, key]
+    }
+
     #[test]
-    fn no_text_is_drawn_smaller_than_the_smallest_font_the_print_size_is_made_for() {
-        // `scale` makes SMALLEST_FONT print at 6 pt: a smaller literal size would print smaller.
-        let mut sizes = 0;
-        for (file, src) in [("lib.rs", include_str!("lib.rs")), ("tornado.rs", include_str!("tornado.rs"))] {
-            for (i, _) in src.match_indices("(\"sans-serif\", ") {
-                let rest = &src[i + "(\"sans-serif\", ".len()..];
-                let size = rest.split(')').next().unwrap().trim();
-                if size.starts_with("FontStyle") {
-                    continue; // the font's registration, not a size
-                }
-                // A literal, or the legend's constant plus what is added to it.
-                let v: f64 =
-                    size.split('+').map(str::trim).map(|t| if t == "LEGEND_FONT" { LEGEND_FONT } else { t.parse().unwrap_or(f64::NAN) }).sum();
-                sizes += 1;
-                assert!(
-                    v >= SMALLEST_FONT,
-                    "{file}: text drawn at {size} = {v}, below SMALLEST_FONT {SMALLEST_FONT} (or a size this test cannot read)"
-                );
-            }
+    fn every_text_and_line_meets_the_artwork_rules_at_either_print_width() {
+        for (print, cell) in [(Print::Single, (900, 520)), (Print::Double, (560, 380)), (Print::Double, (300, 200))] {
+            let pic = picture_at(&every_text(), 3, cell, print).unwrap();
+            let defects = check::print_defects(&pic.svg);
+            assert!(defects.is_empty(), "{print:?} {cell:?}: {defects:?}");
+            let (w, dpi) = check::png_resolution(&pic.png).unwrap();
+            assert_eq!(w, (print.mm() / 25.4 * DPI).round() as u32);
+            assert!((dpi - DPI).abs() < 0.5, "{dpi} dpi");
+            // Text stays text: a tick label is found in the SVG.
+            assert!(std::str::from_utf8(&pic.svg).unwrap().contains("\n19\n</text>"), "the tick label 19 as text");
         }
-        assert!(sizes >= 10, "{sizes} text sizes found");
+        // The check fails on what breaks the rules: text at 6 pt, a hairline, a page too tall.
+        let svg = |w: &str, h: &str, text: f64, stroke: f64| {
+            format!("<svg width=\"{w}\" height=\"{h}\" viewBox=\"0 0 175 100\"><text font-size=\"{text}\">1</text><path stroke-width=\"{stroke}\"/></svg>")
+        };
+        let pt = 25.4 / 72.0;
+        assert!(check::print_defects(svg("175mm", "100mm", 7.0 * pt, 0.25 * pt).as_bytes()).is_empty());
+        assert_eq!(check::print_defects(svg("175mm", "100mm", 6.0 * pt, 0.25 * pt).as_bytes()).len(), 1);
+        assert_eq!(check::print_defects(svg("175mm", "100mm", 7.0 * pt, 0.2 * pt).as_bytes()).len(), 1);
+        assert_eq!(check::print_defects(svg("175mm", "241mm", 7.0 * pt, 0.25 * pt).as_bytes()).len(), 1);
+        assert!(check::print_defects(svg("120mm", "100mm", 7.0 * pt, 0.25 * pt).as_bytes()).iter().any(|d| d.contains("neither a column")));
+        assert_eq!(check::print_defects(b"<svg width=\"175\" height=\"100\">").len(), 1);
     }
 
     #[test]
@@ -780,7 +998,8 @@ mod tests {
         let b = png(&[c.clone(), c], 2, (400, 300)).unwrap();
         assert_eq!(a, b);
         let (w, h, ink) = inspect(&a).unwrap();
-        assert_eq!((w, h), (800, 300));
+        // 600 dpi at the text width, the cells' proportions.
+        assert_eq!((w, h), (4134, 1551));
         assert!(ink > 0.02 && ink < 0.6, "ink {ink}");
     }
 }

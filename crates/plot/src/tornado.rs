@@ -21,6 +21,8 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
     let e = |e: &dyn std::fmt::Display| PlotError::Draw(e.to_string());
     let mut rows: Vec<(String, f64, f64)> = p.rows.iter().filter(|r| r.1.is_finite() && r.2.is_finite()).cloned().collect();
     rows.sort_by(|a, b| (a.2 - a.1).total_cmp(&(b.2 - b.1)).then_with(|| a.0.cmp(&b.0)));
+    // The widest ranges only, the widest at the top.
+    let rows: Vec<(String, f64, f64)> = rows.split_off(rows.len().saturating_sub(MOST_ROWS));
     let (mut x0, mut x1) = rows.iter().fold((p.base, p.base), |(a, b), r| (a.min(r.1), b.max(r.2)));
     if !x0.is_finite() || !x1.is_finite() {
         (x0, x1) = (0.0, 1.0);
@@ -32,11 +34,13 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
         (lo, hi) = ((x0 - pad.max(1.0)).max(if x0 >= 0.0 { -0.3 } else { f64::NEG_INFINITY }), x1 + pad.max(1.0));
     }
     let n = rows.len().max(1);
+    let font: TextStyle = ("sans-serif", 12).into();
+    let names_width = rows.iter().map(|r| area.estimate_text_size(&r.0, &font).map_or(8 * r.0.len() as u32, |t| t.0)).max().unwrap_or(0) as i32 + 12;
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, ("sans-serif", 15))
+        .caption(&p.title, ("sans-serif", 12))
         .margin(8)
-        .x_label_area_size(40)
-        .y_label_area_size(175)
+        .x_label_area_size(32)
+        .y_label_area_size(names_width)
         .build_cartesian_2d(lo..hi, -0.5..(n as f64 - 0.5))
         .map_err(|x| e(&x))?;
     let names: Vec<String> = rows.iter().map(|r| r.0.clone()).collect();
@@ -53,7 +57,7 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
     let xfmt = move |v: &f64| if integer && (v - v.round()).abs() > 1e-9 { String::new() } else { super::axis_tick(*v) };
     let mut mesh = chart.configure_mesh();
     mesh.label_style(("sans-serif", 12))
-        .axis_desc_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 12))
         .x_desc(p.x_label.as_str())
         .y_labels(2 * n + 1)
         .y_label_formatter(&fmt)
@@ -63,6 +67,9 @@ fn draw<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, p: &
     if integer {
         // One label per unit (at most 10): plotters' round steps would fall between counts.
         mesh.x_labels((span.ceil() as usize + 1).min(11));
+    } else {
+        // Five or so: more crowd the 7 pt labels into each other.
+        mesh.x_labels(5);
     }
     mesh.draw().map_err(|x| e(&x))?;
     let (lo_c, hi_c) = (super::COLORS[0], super::COLORS[1]);
@@ -97,40 +104,45 @@ pub fn png(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<Vec<u8>, P
 }
 
 /// The key drawn once above the panels, and its height in drawing units.
-const KEY: [&str; 4] = [
+const KEY: [&str; 6] = [
     "black line: the base run",
-    "blue bar, left of it: the lowest value over a factor's variants",
-    "orange bar, right of it: the highest",
-    "dot: a factor whose variants give one value",
+    "blue bar, left of the line: the lowest value over a factor's variants",
+    "orange bar, right of the line: the highest",
+    "dot: a factor whose variants all give one value",
+    "a bar clear of the line: every variant of that factor on one side of the base",
+    "each panel: its factors of widest range (at most 12); the sweep's report lists every factor",
 ];
-const KEY_HEIGHT: u32 = 46;
+const KEY_HEIGHT: u32 = 6 * 17 + 10;
+
+/// The most factors a panel shows: the widest ranges (the report's table has every factor).
+pub const MOST_ROWS: usize = 12;
 
 fn key<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>) -> Result<(), PlotError> {
     let e = |e: &dyn std::fmt::Display| PlotError::Draw(e.to_string());
-    let style = TextStyle::from(("sans-serif", 13)).color(&BLACK);
-    let (w, _) = area.dim_in_pixel();
+    let style = TextStyle::from(("sans-serif", 12)).color(&BLACK);
     let (lo_c, hi_c) = (super::COLORS[0], super::COLORS[1]);
     for (k, text) in KEY.iter().enumerate() {
-        // Two rows of two, so the key fits a narrow figure.
-        let (x, y) = (16 + (k % 2) as i32 * w as i32 / 2, 13 + (k / 2) as i32 * 19);
+        // One row each, so that no row runs into another on a narrow figure.
+        let (x, y) = (16, 12 + k as i32 * 17);
         match k {
             0 => area
-                .draw(&PathElement::new(vec![(x + 6, y - 8), (x + 6, y + 8)], ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 2 })),
-            1 => area.draw(&Rectangle::new([(x, y - 6), (x + 14, y + 6)], lo_c.mix(0.6).filled())),
-            2 => area.draw(&Rectangle::new([(x, y - 6), (x + 14, y + 6)], hi_c.mix(0.6).filled())),
-            _ => area.draw(&Circle::new((x + 7, y), 3, BLACK.filled())),
+                .draw(&PathElement::new(vec![(x + 6, y - 7), (x + 6, y + 7)], ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 2 })),
+            1 => area.draw(&Rectangle::new([(x, y - 5), (x + 14, y + 5)], lo_c.mix(0.6).filled())),
+            2 => area.draw(&Rectangle::new([(x, y - 5), (x + 14, y + 5)], hi_c.mix(0.6).filled())),
+            3 => area.draw(&Circle::new((x + 7, y), 3, BLACK.filled())),
+            _ => Ok(()),
         }
         .map_err(|x| e(&x))?;
-        area.draw(&Text::new(text.to_string(), (x + 22, y - 7), style.clone())).map_err(|x| e(&x))?;
+        area.draw(&Text::new(text.to_string(), (x + 22, y - 6), style.clone())).map_err(|x| e(&x))?;
     }
     Ok(())
 }
 
 /// Panels in a grid of `cols` columns, each `cell` pixels, under one key, as SVG and PNG whose
-/// text prints at 6 pt or more at the full text width (`super::scale`).
+/// text prints at 7 pt or more at the full text width (`super::scale`).
 pub fn picture(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<super::Picture, PlotError> {
     super::init();
-    let ((w, body), px, rows, cols, s) = super::canvas(panels.len(), cols, cell, super::Print::Double);
+    let ((w, body), _, rows, cols, _) = super::canvas(panels.len(), cols, cell, super::Print::Double);
     let h = body + KEY_HEIGHT;
     let mut svg = String::new();
     {
@@ -143,7 +155,21 @@ pub fn picture(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<super:
         }
         root.present().map_err(|e| PlotError::Draw(e.to_string()))?;
     }
-    super::render_at(&svg, (w, h), (px.0, (h as f64 * s).round() as u32), super::Print::Double)
+    super::render_at(&svg, (w, h), super::pixels((w, h), super::Print::Double), super::Print::Double)
+}
+
+/// Panels as `picture` lays them out, split into pages of whole rows under the key, each at most
+/// a page tall: one picture when they fit one page.
+pub fn pages(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<Vec<super::Picture>, PlotError> {
+    let print = super::Print::Double;
+    let ((w, _), ..) = super::canvas(cols.max(1), cols, cell, print);
+    let s = super::scale(cell.0 * cols.max(1) as u32, print);
+    let most = super::PAGE_HEIGHT_MM / print.mm() * w as f64;
+    let rows = (((most - KEY_HEIGHT as f64) / (cell.1 as f64 / s)).floor() as usize).max(1);
+    if panels.is_empty() {
+        return Ok(vec![picture(panels, cols, cell)?]);
+    }
+    panels.chunks(rows * cols.max(1)).map(|p| picture(p, cols, cell)).collect()
 }
 
 #[cfg(test)]
@@ -163,8 +189,8 @@ mod tests {
         assert_eq!(a, png(&[p.clone(), p], 2, (500, 300)).unwrap());
         let (w, h, ink) = crate::inspect::inspect(&a).unwrap();
         // The panels' pixels and the key's strip above them.
-        assert_eq!(w, 1000);
-        assert!(h > 300 && h < 400, "{h}");
+        assert_eq!(w, 4134);
+        assert!(h > 4134 * 300 / 1000 && h < 4134 * 400 / 1000, "{h}");
         assert!(ink > 0.02 && ink < 0.6, "ink {ink}");
     }
 }

@@ -15,6 +15,7 @@ use ::study::Spans;
 use stage_statistics::bootstrap::columns as boot;
 
 pub mod names;
+pub mod styles;
 use stage_statistics::catalogue;
 use stage_statistics::distribution::columns as chi;
 use stage_statistics::distribution::CHI_SQUARE;
@@ -87,7 +88,7 @@ pub fn fig_static(stat: &Table, lc: u8, bridges: &[u32], kind: ResponseKind) -> 
         .enumerate()
         .map(|(k, &id)| {
             let pts = (0..stat.height()).filter(|&i| b[i] == id as i64 && l[i] == lc as i64).map(|i| (g[i] as f64, rs[i] * 1e3)).collect();
-            Series::line(&format!("Bridge {id}"), pts, COLORS[k % COLORS.len()]).with_markers()
+            Series::line(&format!("Bridge {id}"), pts, COLORS[0]).styled(styles::nth(k))
         })
         .collect();
     let girders = (0..stat.height()).filter(|&i| bridges.contains(&(b[i] as u32))).map(|i| g[i]).max().unwrap_or(1);
@@ -109,6 +110,17 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
         (means.i64s(key::BRIDGE)?, means.i64s(key::LOAD_CASE)?, means.f64s(key::SPEED_KMH)?, means.strs(key::ROAD_CLASS)?, means.f64s(im::MEAN)?);
     let speeds = &plan.design.speeds_kmh;
     let (s0, s1) = (speeds.iter().cloned().fold(f64::INFINITY, f64::min), speeds.iter().cloned().fold(0.0, f64::max));
+    // One y scale for every panel of Figs. 7 and 10 (both load cases), so that spans and load
+    // cases compare: from 0 (or the lowest mean) to the highest mean or code line.
+    let shown = |i: usize| plan.design.main_bridges.contains(&(b[i] as u32)) && rough(plan).iter().any(|r| r.name() == c[i]);
+    let codes = plan.design.main_bridges.iter().map(|&id| aashto_standard_capped(plan.spans.get(id))).chain([AASHTO_LRFD]);
+    let (lo, hi) = (0..means.height())
+        .filter(|&i| shown(i))
+        .map(|i| m[i])
+        .chain(codes)
+        .filter(|v| v.is_finite())
+        .fold((0.0f64, f64::NEG_INFINITY), |a, v| (a.0.min(v), a.1.max(v)));
+    let y_range = if hi > lo { (lo - if lo < 0.0 { 0.05 * (hi - lo) } else { 0.0 }, hi + 0.05 * (hi - lo)) } else { (0.0, 1.0) };
     let mut charts: Vec<Chart> = plan
         .design
         .main_bridges
@@ -116,31 +128,32 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
         .map(|&id| {
             let mut series: Vec<Series> = rough(plan)
                 .iter()
-                .enumerate()
-                .map(|(k, class)| {
+                .map(|class| {
                     let pts = (0..means.height())
                         .filter(|&i| b[i] == id as i64 && l[i] == lc as i64 && c[i] == class.name())
                         .map(|i| (s[i], m[i]))
                         .collect();
-                    Series::line(&class_label(class.name()), pts, COLORS[k % COLORS.len()]).with_markers()
+                    Series::line(&class_label(class.name()), pts, COLORS[0]).styled(styles::class(class.name()))
                 })
                 .collect();
             let span = plan.spans.get(id);
-            series.push(Series::line("AASHTO LRFD", vec![(s0, AASHTO_LRFD), (s1, AASHTO_LRFD)], COLORS[6]).dashed());
+            series.push(Series::line("AASHTO LRFD", vec![(s0, AASHTO_LRFD), (s1, AASHTO_LRFD)], COLORS[6]).styled(styles::LRFD));
             series.push(
                 Series::line(
                     "AASHTO Eq. (10), capped at 0.30",
                     vec![(s0, aashto_standard_capped(span)), (s1, aashto_standard_capped(span))],
                     COLORS[7],
                 )
-                .dashed(),
+                .styled(styles::EQ10),
             );
             Chart {
-                title: format!("Bridge {id} ({span} m), {}", names::load_case(lc)),
+                title: format!("Bridge {id}, {span} m"),
                 x_label: "speed (km/h)".into(),
                 y_label: "mean impact factor".into(),
                 series,
                 x_range: Some((s0 - 0.04 * (s1 - s0), s1 + 0.04 * (s1 - s0))),
+                y_range: Some(y_range),
+                same_y: true,
                 x_ticks: Some(speeds.clone()),
                 ..Default::default()
             }
@@ -148,7 +161,9 @@ pub fn fig_im_speed(plan: &Params, means: &Table, lc: u8) -> Result<Vec<Chart>, 
         .collect();
     // One legend for the figure, in a panel of its own; the panels' series go unlabelled.
     if let Some(first) = charts.first() {
-        let legend = Chart { title: "key".into(), series: first.series.clone(), legend_only: true, ..Default::default() };
+        let mut rows = vec![Series::heading(&format!("{}, mean of the replicates", names::load_case(lc)))];
+        rows.extend(first.series.iter().cloned());
+        let legend = Chart { title: "key".into(), series: rows, legend_only: true, ..Default::default() };
         for c in &mut charts {
             c.series.iter_mut().for_each(|s| s.label.clear());
         }
@@ -184,10 +199,10 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
             let pts = (0..=200).map(|k| lo - w + (hi - lo + 2.0 * w) * k as f64 / 200.0).map(|v| (v, d.pdf(v))).collect();
             let verdict = if pass { format!("< {thr:.2}, passes") } else { format!("\u{2265} {thr:.2}, fails") };
             // The panel's own legend: its fit's chi-square and verdict; the key is the figure's.
-            series.push(Series::line(&format!("\u{3c7}\u{b2} = {chi2:.1} {verdict}"), pts, COLORS[1]));
+            series.push(Series::line(&format!("\u{3c7}\u{b2} = {chi2:.1} {verdict}"), pts, COLORS[1]).styled(FIT));
         }
         out.push(Chart {
-            title: format!("{}, {} ({} values)", class_label(class.name()), names::load_case(lc), x.len()),
+            title: format!("{} ({} values)", class_label(class.name()), x.len()),
             x_label: "impact factor".into(),
             y_label: "probability density".into(),
             bars: vec![Bars { label: String::new(), bins, color: COLORS[0] }],
@@ -195,31 +210,45 @@ pub fn fig_histograms(plan: &Params, ims: &Table, chi: &Table, lc: u8) -> Result
             ..Default::default()
         });
     }
+    // One density scale for the figure's panels, so that the classes' spreads compare: to the
+    // highest bar or fitted density.
+    let top = out
+        .iter()
+        .flat_map(|c| c.bars.iter().flat_map(|b| b.bins.iter().map(|b| b.2)).chain(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1))))
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    for c in &mut out {
+        c.y_range = Some((0.0, if top > 0.0 { 1.05 * top } else { 1.0 }));
+        c.same_y = true;
+    }
     if !out.is_empty() {
         let key = vec![
+            Series::heading(&format!("{}, the main bridges", names::load_case(lc))),
             Series::line("simulated impact factors (density)", vec![(f64::NAN, f64::NAN)], COLORS[0]).with_band(vec![(f64::NAN, f64::NAN)]),
             Series::line(
                 if plan.statistics.fit == ::stats::FitMethod::Moments { "Extreme-I fit (moments)" } else { "Extreme-I fit (maximum likelihood)" },
                 vec![],
                 COLORS[1],
-            ),
-            Series::line(&chi_square_method(&plan.statistics), vec![], plot::RGBColor(255, 255, 255)),
+            )
+            .styled(FIT),
         ];
+        let mut key = key;
+        key.extend(chi_square_method(&plan.statistics).iter().map(|l| Series::heading(l)));
         out.push(Chart { title: "key".into(), series: key, legend_only: true, ..Default::default() });
     }
     names::label_panels(&mut out);
     Ok(out)
 }
 
-/// The chi-square test as configured, in words for a key: the intervals, their merging, the
-/// threshold's level.
-fn chi_square_method(st: &StatisticsPlan) -> String {
+/// The chi-square test as configured, in words for a key, in two lines: the intervals, then
+/// their merging and the threshold's level.
+fn chi_square_method(st: &StatisticsPlan) -> [String; 2] {
     let scheme = match st.interval_scheme {
         ::stats::Intervals::EqualWidth => "equal-width",
         ::stats::Intervals::EqualProbability => "equal-probability",
     };
-    let merged = if st.min_expected > 0.0 { format!(", merged below {} expected", st.min_expected) } else { String::new() };
-    format!("\u{3c7}\u{b2}: {} {scheme} intervals{merged}, {:.0} % threshold", st.intervals, st.level * 100.0)
+    let merged = if st.min_expected > 0.0 { format!("merged below {} expected, ", st.min_expected) } else { String::new() };
+    [format!("\u{3c7}\u{b2} test: {} {scheme} intervals", st.intervals), format!("{merged}{:.0} % threshold", st.level * 100.0)]
 }
 
 /// A mean IM of Fig. 12 with its bootstrap interval (`stage_statistics::bootstrap`, statistic `mean_im`):
@@ -237,8 +266,8 @@ fn mean_im(boot: &Table, bridges: &str, lc: u8, speed: Option<f64>, class: &str)
         })
 }
 
-/// The load cases' colours in Fig. 12, apart from the classes' (COLORS[0..5]) and AASHTO's.
-const LC_COLORS: [plot::RGBColor; 2] = [plot::RGBColor(86, 180, 233), plot::RGBColor(140, 60, 150)];
+/// The fitted density of Figs. 8 and 11.
+const FIT: plot::Style = plot::Style { color: COLORS[1], marker: plot::Marker::None, dash: plot::Dash::Solid };
 
 /// Fig. 12: the mean IM of the main bridges against span, speed and road class, pooled as the
 /// paper draws it (a-c, per load case) and per class (d-e, both load cases), each with its
@@ -252,9 +281,9 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     let speeds = &plan.design.speeds_kmh;
     let lc_name = names::load_case;
     // A line with its band, from (x, (estimate, lo, hi)) points.
-    let banded = |label: &str, pts: Vec<(f64, (f64, f64, f64))>, color| {
-        Series::line(label, pts.iter().map(|p| (p.0, p.1 .0)).collect(), color)
-            .with_markers()
+    let banded = |label: &str, pts: Vec<(f64, (f64, f64, f64))>, st: plot::Style| {
+        Series::line(label, pts.iter().map(|p| (p.0, p.1 .0)).collect(), st.color)
+            .styled(st)
             .with_band(pts.iter().map(|p| (p.1 .1, p.1 .2)).collect())
     };
     let against_span = |lc: u8, class: &str| -> Result<Vec<(f64, (f64, f64, f64))>, StageError> {
@@ -266,42 +295,43 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     let (l0, l1) = (spans.iter().map(|s| s.1).fold(f64::INFINITY, f64::min), spans.iter().map(|s| s.1).fold(0.0, f64::max));
     let codes_on_span = || {
         vec![
-            Series::line("AASHTO LRFD", vec![(l0, AASHTO_LRFD), (l1, AASHTO_LRFD)], COLORS[6]).dashed(),
+            Series::line("AASHTO LRFD", vec![(l0, AASHTO_LRFD), (l1, AASHTO_LRFD)], COLORS[6]).styled(styles::LRFD),
             Series::line(
                 "AASHTO Eq. (10), capped at 0.30",
                 (0..=40).map(|k| l0 + (l1 - l0) * k as f64 / 40.0).map(|x| (x, aashto_standard_capped(x))).collect(),
                 COLORS[7],
             )
-            .dashed(),
+            .styled(styles::EQ10),
         ]
     };
     let (s0, s1) = (speeds.iter().cloned().fold(f64::INFINITY, f64::min), speeds.iter().cloned().fold(0.0, f64::max));
-    let lrfd_on_speed = || Series::line("AASHTO LRFD", vec![(s0, AASHTO_LRFD), (s1, AASHTO_LRFD)], COLORS[6]).dashed();
+    let lrfd_on_speed = || Series::line("AASHTO LRFD", vec![(s0, AASHTO_LRFD), (s1, AASHTO_LRFD)], COLORS[6]).styled(styles::LRFD);
     let mut a = Vec::new();
     let mut b = Vec::new();
     let mut c = Vec::new();
     for (k, &lc) in lcs.iter().enumerate() {
-        let color = LC_COLORS[k % 2];
-        a.push(banded(&lc_name(lc), against_span(lc, "")?, color));
-        b.push(banded(&lc_name(lc), against_speed(lc, "")?, color));
+        let st = styles::load_case(lc);
+        a.push(banded(&lc_name(lc), against_span(lc, "")?, st));
+        b.push(banded(&lc_name(lc), against_speed(lc, "")?, st));
         let pts: Vec<(f64, (f64, f64, f64))> = classes
             .iter()
             .enumerate()
             .map(|(j, cl)| Ok((j as f64 + 0.08 * (k as f64 - 0.5), mean_im(boot, &main, lc, None, cl.name())?)))
             .collect::<Result<_, StageError>>()?;
         c.push(
-            Series::points(&lc_name(lc), pts.iter().map(|p| (p.0, p.1 .0)).collect(), color)
+            Series::points(&lc_name(lc), pts.iter().map(|p| (p.0, p.1 .0)).collect(), st.color)
+                .styled(st)
                 .with_band(pts.iter().map(|p| (p.1 .1, p.1 .2)).collect()),
         );
     }
     a.extend(codes_on_span());
     b.push(lrfd_on_speed());
-    c.push(Series::line("AASHTO LRFD", vec![(-0.3, AASHTO_LRFD), (classes.len().max(1) as f64 - 0.7, AASHTO_LRFD)], COLORS[6]).dashed());
+    c.push(Series::line("AASHTO LRFD", vec![(-0.3, AASHTO_LRFD), (classes.len().max(1) as f64 - 0.7, AASHTO_LRFD)], COLORS[6]).styled(styles::LRFD));
     let mut d = Vec::new();
     let mut e = Vec::new();
-    for (j, cl) in classes.iter().enumerate() {
-        d.push(banded(&class_label(cl.name()), against_span(0, cl.name())?, COLORS[j % 6]));
-        e.push(banded(&class_label(cl.name()), against_speed(0, cl.name())?, COLORS[j % 6]));
+    for cl in &classes {
+        d.push(banded(&class_label(cl.name()), against_span(0, cl.name())?, styles::class(cl.name())));
+        e.push(banded(&class_label(cl.name()), against_speed(0, cl.name())?, styles::class(cl.name())));
     }
     d.extend(codes_on_span());
     e.push(lrfd_on_speed());
@@ -332,14 +362,14 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
             ..Default::default()
         },
         Chart {
-            title: "against span per class, both load cases".into(),
+            title: "per class, against span".into(),
             x_label: "span (m)".into(),
             y_label: "mean impact factor".into(),
             series: d,
             ..Default::default()
         },
         Chart {
-            title: "against speed per class, both load cases".into(),
+            title: "per class, against speed".into(),
             x_label: "speed (km/h)".into(),
             y_label: "mean impact factor".into(),
             series: e,
@@ -347,15 +377,23 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
             ..Default::default()
         },
     ];
-    // One legend for the figure: every labelled series once, and what the bands are.
+    // One legend for the figure, in three groups: the load cases of (a)-(c), the classes of
+    // (d)-(e), the codes and the intervals of every panel.
     let mut keyed: Vec<Series> = Vec::new();
-    for s in charts.iter().flat_map(|c| c.series.iter()) {
-        if !keyed.iter().any(|k| k.label == s.label) {
-            let mut k = s.clone();
-            k.band.clear();
-            keyed.push(k);
+    let mut once = |from: &[&Chart], heading: &str, keep: &dyn Fn(&Series) -> bool| {
+        keyed.push(Series::heading(heading));
+        for s in from.iter().flat_map(|c| c.series.iter()).filter(|s| keep(s)) {
+            if !keyed.iter().any(|k| k.label == s.label) {
+                let mut k = s.clone();
+                k.band.clear();
+                keyed.push(k);
+            }
         }
-    }
+    };
+    let is_code = |s: &Series| s.label.starts_with("AASHTO");
+    once(&[&charts[0], &charts[1], &charts[2]], "load cases, pooled over the classes", &|s| !is_code(s));
+    once(&[&charts[3], &charts[4]], "road classes, both load cases", &|s| !is_code(s));
+    once(&charts.iter().collect::<Vec<_>>(), "every panel", &is_code);
     // A swatch, not a line: a series whose one interval is unset draws as the band's colour.
     keyed.push(
         Series::line(&format!("bands, bars: {level:.0} % bootstrap interval"), vec![(f64::NAN, f64::NAN)], COLORS[7])
@@ -363,6 +401,11 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     );
     for c in &mut charts {
         c.series.iter_mut().for_each(|s| s.label.clear());
+    }
+    // One span (a single bridge, a measured road's run): no panel against span.
+    if spans.len() < 2 {
+        charts.remove(3);
+        charts.remove(0);
     }
     charts.push(Chart { title: "key".into(), series: keyed, legend_only: true, ..Default::default() });
     names::label_panels(&mut charts);
@@ -398,10 +441,12 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
                     means.push((x as f64 + (j as f64 - 1.0) * 0.18, v.iter().sum::<f64>() / v.len() as f64));
                 }
             }
-            series.push(Series::line(label, means, COLORS[j]).with_markers());
-            series.push(Series::points("", pts, COLORS[j]));
+            // The bridges' points in the design's own style: they are the line's data.
+            series.push(Series::line(label, means, COLORS[0]).styled(styles::nth(j)));
+            series.push(Series::points("", pts, COLORS[0]).styled(styles::nth(j)));
         }
-        series.push(Series::line(&format!("target \u{3b2} = {target}"), vec![(-0.5, target), (last + 0.5, target)], COLORS[7]).dashed());
+        series
+            .push(Series::line(&format!("target \u{3b2} = {target}"), vec![(-0.5, target), (last + 0.5, target)], COLORS[7]).styled(styles::TARGET));
         // Room above the data for the legend.
         let (lo, hi) = series
             .iter()
@@ -409,15 +454,21 @@ pub fn fig_reliability(plan: &Params, rel: &Table, target: f64) -> Result<Vec<Ch
             .filter(|v| v.is_finite())
             .fold((0.0f64, target), |a, v| (a.0.min(v), a.1.max(v)));
         charts.push(Chart {
-            title: format!("reliability index, {}", names::load_case(lc)),
+            title: format!("{}: each bridge (points), mean (line)", names::load_case(lc)),
             x_label: "road surface condition".into(),
             y_label: "reliability index \u{3b2} (Monte Carlo)".into(),
             series,
             x_categories: Some(classes.iter().map(|c| class_label(c.name())).collect()),
             x_range: Some((-0.5, last + 0.5)),
-            y_range: Some((lo.floor(), hi + 0.45 * (hi - lo.floor()))),
+            y_range: Some((lo.floor(), hi)),
+            same_y: true,
             ..Default::default()
         });
+    }
+    // One scale for the load cases, from the lowest to the highest beta of either.
+    let (lo, hi) = charts.iter().filter_map(|c| c.y_range).fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| (a.0.min(r.0), a.1.max(r.1)));
+    for c in &mut charts {
+        c.y_range = Some((lo, hi + 0.05 * (hi - lo)));
     }
     // One legend for the figure, in the first panel: the others draw the same series.
     for c in charts.iter_mut().skip(1) {
@@ -460,12 +511,13 @@ pub fn fig_modes(deck: &Table, modes: &Table, bridge: u32, shown: usize) -> Resu
             }
         }
         let (along, across) = half_waves(&|i, j| w[at(i, j)], nx, ny);
+        // The mode's kind when the modes stage names it, its half-waves otherwise.
         let info = (0..modes.height()).find(|&i| mb[i] == bridge as i64 && mm[i] == m).map_or(String::new(), |i| {
-            let kind = if mk[i] == "other" { String::new() } else { format!("{}, ", mk[i]) };
-            format!(": {:.2} Hz, {kind}{along} \u{d7} {across} half-waves", mf[i])
+            let kind = if mk[i] == "other" { format!("{along} \u{d7} {across} half-waves") } else { mk[i].clone() };
+            format!(", {:.2} Hz: {kind}", mf[i])
         });
         out.push(Chart {
-            title: format!("Bridge {bridge}, mode {m}{info}"),
+            title: format!("mode {m}{info}"),
             x_label: "x along the span (m)".into(),
             y_label: "y across (m)".into(),
             cells,
@@ -496,8 +548,9 @@ fn half_waves(w: &dyn Fn(usize, usize) -> f64, nx: usize, ny: usize) -> (usize, 
     (changes((0..nx).map(|i| w(i, bj)).collect()) + 1, changes((0..ny).map(|j| w(bi, j)).collect()) + 1)
 }
 
-/// A sample road profile per class (replicate 1 of profiles_sample).
-pub fn fig_profiles(sample: &Table) -> Result<Chart, StageError> {
+/// A sample road profile per class (replicate 1 of profiles_sample), one panel each (each on
+/// its own elevation scale, so that a smooth class's profile reads too), smoothest first.
+pub fn fig_profiles(sample: &Table) -> Result<Vec<Chart>, StageError> {
     let (c, r, x, z) = (sample.strs(key::ROAD_CLASS)?, sample.i64s(key::REPLICATE)?, sample.f64s("x_m")?, sample.f64s("elevation_m")?);
     let mut names: Vec<String> = Vec::new();
     for v in c {
@@ -505,26 +558,24 @@ pub fn fig_profiles(sample: &Table) -> Result<Chart, StageError> {
             names.push(v.clone());
         }
     }
-    // The roughest class first, so that it lies beneath the smoother ones instead of hiding them.
-    let mut series: Vec<Series> = names
-        .iter()
-        .enumerate()
-        .map(|(k, n)| {
-            Series::line(
-                &class_label(n),
-                (0..sample.height()).filter(|&i| &c[i] == n && r[i] == 1).map(|i| (x[i], z[i] * 1e3)).collect(),
-                COLORS[k % COLORS.len()],
-            )
+    let series: Vec<(String, Vec<(f64, f64)>)> =
+        names.iter().map(|n| (n.clone(), (0..sample.height()).filter(|&i| &c[i] == n && r[i] == 1).map(|i| (x[i], z[i] * 1e3)).collect())).collect();
+    let mut charts: Vec<Chart> = series
+        .into_iter()
+        .map(|(n, pts)| {
+            // A profile is dense and has a panel of its own: its class's colour, a solid line.
+            let st = plot::Style { marker: plot::Marker::None, dash: plot::Dash::Solid, ..styles::class(&n) };
+            Chart {
+                title: format!("{} road (Eqs. 3\u{2013}4)", class_label(&n)),
+                x_label: "distance along the road (m); the bridge's entry support at 0".into(),
+                y_label: "elevation (mm)".into(),
+                series: vec![Series::line("", pts, st.color).styled(st)],
+                ..Default::default()
+            }
         })
         .collect();
-    series.reverse();
-    Ok(Chart {
-        title: "Road profiles, one per class (Eqs. 3-4)".into(),
-        x_label: "distance along the road (m); the bridge's entry support at 0".into(),
-        y_label: "elevation (mm)".into(),
-        series,
-        ..Default::default()
-    })
+    names::label_panels(&mut charts);
+    Ok(charts)
 }
 
 /// One crossing: dynamic and static mid-span deflection of the girder with the largest static one.
@@ -557,15 +608,15 @@ pub fn fig_crossing(history: &Table, case: &str) -> Result<Chart, StageError> {
 /// Each figure's grid: (file stem, columns, one panel's size in pixels, the width it prints
 /// at). One place, for the stage and for the tests that lay the figures out again.
 pub const GRID: [(&str, usize, (u32, u32), Print); 12] = [
-    ("fig06", 1, (900, 520), Print::Single),
+    ("fig06", 1, (900, 760), Print::Single),
     ("fig07", 3, (560, 380), Print::Double),
-    ("fig08", 3, (560, 380), Print::Double),
-    ("fig09", 1, (900, 520), Print::Single),
+    ("fig08", 2, (560, 380), Print::Double),
+    ("fig09", 1, (900, 760), Print::Single),
     ("fig10", 3, (560, 380), Print::Double),
-    ("fig11", 3, (560, 380), Print::Double),
-    ("fig12", 3, (560, 420), Print::Double),
+    ("fig11", 2, (560, 380), Print::Double),
+    ("fig12", 2, (620, 420), Print::Double),
     ("mode_shapes", 2, (640, 330), Print::Double),
-    ("profiles_", 1, (1000, 450), Print::Double),
+    ("profiles_", 1, (1000, 230), Print::Double),
     ("crossing_", 1, (1000, 450), Print::Double),
     ("reliability", 2, (620, 430), Print::Double),
     ("", 1, (900, 450), Print::Double),
@@ -616,7 +667,7 @@ impl Stage for Figures {
         put("fig12", fig_parameters(plan, &ctx.read(BOOTSTRAP)?)?)?;
         let b = plan.figures.mode_shapes_bridge;
         put("mode_shapes", fig_modes(&ctx.read_of(::study::MODES_DECK, &b.to_string())?, &ctx.read(MODES)?, b, plan.figures.modes_shown)?)?;
-        put("profiles_", vec![fig_profiles(&ctx.read(PROFILE_SAMPLE)?)?])?;
+        put("profiles_", fig_profiles(&ctx.read(PROFILE_SAMPLE)?)?)?;
         put("crossing_", vec![fig_crossing(&ctx.read(HISTORY)?, &plan.history_case)?])?;
         let rel = ctx.read(RELIABILITY)?;
         let target = rel.f64s(rel::TARGET_BETA)?.first().copied().unwrap_or(f64::NAN);

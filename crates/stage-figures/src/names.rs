@@ -38,6 +38,17 @@ pub fn case(id: &str) -> String {
     parsed.unwrap_or_else(|| id.to_string())
 }
 
+/// A metric's name as a figure prints it: its class names, distribution families and symbols in
+/// words ("extreme-i passes" -> "Extreme-I passes", "mean IM, very_good" -> "mean IM, very good",
+/// "beta designed with ..." -> "β designed with ...").
+pub fn metric(name: &str) -> String {
+    let s = name.replace("extreme-i", "Extreme-I").replace('_', " ");
+    match s.strip_prefix("beta ") {
+        Some(rest) => format!("\u{3b2} {rest}"),
+        None => s,
+    }
+}
+
 /// The label of panel `i` (from 0) of a multi-panel figure: "(a)", "(b)", ...
 pub fn panel(i: usize) -> String {
     let letters = "abcdefghijklmnopqrstuvwxyz";
@@ -71,6 +82,9 @@ mod tests {
         assert_eq!(case("other"), "other");
         assert_eq!(class("very_good"), "very good");
         assert_eq!(family("extreme-i"), "Extreme-I");
+        assert_eq!(metric("extreme-i passes (of 10)"), "Extreme-I passes (of 10)");
+        assert_eq!(metric("mean IM, very_poor"), "mean IM, very poor");
+        assert_eq!(metric("beta designed with Eq. (11): lowest"), "\u{3b2} designed with Eq. (11): lowest");
         assert_eq!((panel(0), panel(4), panel(27)), ("(a)".to_string(), "(e)".to_string(), "(b1)".to_string()));
     }
 }
