@@ -152,6 +152,22 @@ fn the_committed_index_html_loads_clean_shows_every_figure_and_its_tables_equal_
     b.open(&file_url(&results.join("index.html")), 1280, 900).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(b.errors(), Vec::<String>::new(), "results/index.html reports errors");
 
+    // The first screen (1280 x 900) holds the summary, and its counts are verification.parquet's.
+    let bar = b
+        .eval("[...document.querySelectorAll('#summary .verdict-bar span')].map(s => [s.dataset.verdict, Number(s.dataset.count), s.getBoundingClientRect().bottom])")
+        .unwrap();
+    let bar = bar.as_array().unwrap();
+    let verdicts = verification.strs("verdict").unwrap();
+    assert!(bar.len() >= 2, "the summary's bar: {bar:?}");
+    for seg in bar {
+        let v = seg[0].as_str().unwrap();
+        assert_eq!(seg[1].as_u64().unwrap() as usize, verdicts.iter().filter(|x| *x == v).count(), "the summary's count of {v}");
+        assert!(seg[2].as_f64().unwrap() <= 900.0, "the summary's bar ends below the first screen: {seg}");
+    }
+    let shown: u64 = bar.iter().map(|s| s[1].as_u64().unwrap()).sum();
+    let reproduction = verdicts.iter().filter(|v| ["agrees", "consistent", "inconclusive", "differs"].contains(&v.as_str())).count();
+    assert_eq!(shown as usize, reproduction, "the bar covers every reproduction check");
+
     // Every image decoded: the figures of the run and of the studies beside it.
     let images = b.eval("[...document.images].map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])").unwrap();
     let images = images.as_array().unwrap();

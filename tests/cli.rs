@@ -492,6 +492,7 @@ fn simulate_runs_one_crossing_and_reports_json() {
     assert!((j["rs_m"].as_f64().unwrap() / pl3 - 1.0).abs() < 1e-6, "{j}");
     assert!(j["im"].as_f64().unwrap() > 0.0 && j["girder"] == 1);
     assert!(d.path().join("sim/history.parquet").exists() && d.path().join("sim/deflection.png").exists());
+    assert!(crate::common::assert_print_ready(&d.path().join("sim")) > 0);
     // A pipeline bridge reproduces the pipeline's own crossing.
     d.write(
         "b1.toml",
@@ -611,8 +612,10 @@ config = "variant.toml"
     assert_eq!(at("merged intervals", "mean IM, poor"), at("base", "mean IM, poor"), "statistics do not change the impact factors");
     let file = at("from a file", "mean IM, poor");
     assert!(file < at("base", "mean IM, poor") && file > at("damping 0.05", "mean IM, poor"), "3 % damping lies between 2 and 5 %");
-    let (w, h, ink) = crate::common::inspect::inspect(&d.read("figures/sweep.png")).unwrap();
+    let page = crate::common::pages(&d.path().join("figures"), "sweep").first().cloned().expect("a page of the figure");
+    let (w, h, ink) = crate::common::inspect::inspect(&std::fs::read(page).unwrap()).unwrap();
     assert!(w > 0 && h > 0 && ink > 0.01);
+    assert!(crate::common::assert_print_ready(&d.path().join("figures")) > 0);
     let md = String::from_utf8(d.read("results/SWEEP.md")).unwrap();
     assert!(md.contains("mean IM grows with road class") && md.contains("Not run: variant \"not a key\""), "{md}");
     assert!(md.contains("### The departures from the paper, variant by variant") && md.contains("| speed: no clear trend | below 1.25 |"), "{md}");
@@ -653,8 +656,10 @@ fn tails_split_every_crossing_and_write_simulate_cases() {
     }
     let md = String::from_utf8(d.read("results/TAILS.md")).unwrap();
     assert!(md.contains("truck part") && md.contains("expected, Extreme-I"), "{md}");
-    let (w, h, ink) = crate::common::inspect::inspect(&d.read("figures/tails.png")).unwrap();
+    let page = crate::common::pages(&d.path().join("figures"), "tails").first().cloned().expect("a page of the figure");
+    let (w, h, ink) = crate::common::inspect::inspect(&std::fs::read(page).unwrap()).unwrap();
     assert!(w > 0 && h > 0 && ink > 0.01);
+    assert!(crate::common::assert_print_ready(&d.path().join("figures")) > 0);
     let largest = im.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let o = d.run(&["simulate", "results/tails/largest.toml", "--out", "sim"]);
     assert_eq!(o.code(), 0, "{}", o.all());
@@ -689,34 +694,34 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
     assert_eq!(a.run(&["run", "figures"]).code(), 0);
     assert_eq!(b.run(&["--jobs", "1", "run", "figures"]).code(), 0);
     let want = [
-        ("fig06_static_lc1.png", (900, 520)),
-        ("fig07_im_speed_lc1.png", (1120, 380)),
-        ("fig08_histograms_lc1.png", (1680, 380)),
-        ("fig12_im_parameters.png", (1680, 840)),
-        ("mode_shapes.png", (1280, 660)),
-        ("profiles_sample.png", (1000, 450)),
-        ("crossing_sample.png", (1000, 450)),
+        "fig06_static_lc1.png",
+        "fig07_im_speed_lc1.png",
+        "fig08_histograms_lc1.png",
+        "fig12_im_parameters.png",
+        "mode_shapes.png",
+        "profiles_sample.png",
+        "crossing_sample.png",
     ];
-    for (f, size) in want {
+    for f in want {
         let bytes = a.read(&format!("figures/{f}"));
         let (w, h, ink) = crate::common::inspect::inspect(&bytes).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert_eq!((w, h), size, "{f}");
+        // 600 dpi at the width the grid prints it at, and the drawing's proportions.
+        let stem = repro::stage_figures::GRID.iter().map(|g| g.0).find(|g| !g.is_empty() && f.starts_with(g)).unwrap();
+        let (_, _, print) = repro::stage_figures::grid(stem);
+        assert_eq!(w, (print.mm() / 25.4 * repro::plot::DPI).round() as u32, "{f}");
         assert!(ink > 0.01, "{f} is blank: {ink}");
         assert_eq!(bytes, b.read(&format!("figures/{f}")), "{f} differs between runs");
-        // The SVG beside it, from the same drawing, byte-stable, its text as outlines.
+        // The SVG beside it, from the same drawing, byte-stable, its text as text, printed at
+        // the same width and height.
         let svg = f.replace(".png", ".svg");
         let text = String::from_utf8(a.read(&format!("figures/{svg}"))).unwrap();
-        // Its print width in millimetres, and its smallest text at least 6 pt there.
-        let stem = f.split('_').next().unwrap();
-        let stem = repro::stage_figures::GRID.iter().map(|g| g.0).find(|g| !g.is_empty() && f.starts_with(g)).unwrap_or(stem);
-        let (_, _, print) = repro::stage_figures::grid(stem);
-        assert!(text.starts_with(&format!("<svg width=\"{}mm\" height=\"", print.mm())), "{svg}: {}", &text[..80]);
-        let view: f64 = text.split("viewBox=\"0 0 ").nth(1).and_then(|r| r.split(' ').next()).and_then(|w| w.parse().ok()).unwrap();
-        let smallest_mm = repro::plot::SMALLEST_FONT * print.mm() / view;
-        assert!(smallest_mm >= repro::plot::SMALLEST_PRINTED_MM - 1e-9, "{svg}: its smallest text prints at {smallest_mm:.2} mm");
-        assert!(!text.contains("<text"), "{svg}: text left as text depends on the reader's fonts");
+        let h_mm = print.mm() * h as f64 / w as f64;
+        assert!(text.starts_with(&format!("<svg width=\"{}mm\" height=\"{h_mm:.1}mm\"", print.mm())), "{svg}: {}", &text[..80]);
+        assert!(text.contains("<text") && text.contains("font-family=\"DejaVu Sans, sans-serif\""), "{svg}: its text is text, in the font");
         assert_eq!(a.read(&format!("figures/{svg}")), b.read(&format!("figures/{svg}")), "{svg} differs between runs");
     }
+    // Every figure of the run meets the artwork rules.
+    assert!(crate::common::assert_print_ready(&a.path().join("figures")) >= 7);
     assert!(!a.path().join("figures/fig09_static_lc2.png").exists(), "no Load Case II in this design");
 }
 
@@ -735,7 +740,7 @@ fn paper_figures(d: &Dir) -> Vec<(&'static str, Vec<repro::plot::Chart>)> {
         ("fig08", fig_histograms(&p, &ims, &chi, 1).unwrap()),
         ("fig12", fig_parameters(&p, &boot).unwrap()),
         ("reliability", fig_reliability(&p, &rel, 3.5).unwrap()),
-        ("profiles_", vec![fig_profiles(&t("profiles_sample")).unwrap()]),
+        ("profiles_", fig_profiles(&t("profiles_sample")).unwrap()),
         ("crossing_", vec![fig_crossing(&t("crossing_sample"), "b1-lc1-v30-good-r1").unwrap()]),
     ]
 }
@@ -759,9 +764,11 @@ fn no_legend_covers_data_in_any_figure() {
             assert!(!l.data.is_empty());
         }
     }
-    // Fig. 8's two classes, Figs. 6 and 12's key panels aside: the static, profiles, crossing and
-    // reliability legends (the reliability figure's second panel has none: one per figure).
-    assert!(legends >= 6, "{legends} legends checked");
+    // Fig. 8's two classes, Figs. 7 and 12's key panels aside: the static, crossing and
+    // reliability legends (the reliability figure's second panel has none: one per figure; the
+    // profiles have a panel per class and no legend). A legend that fits no corner is an error
+    // of the plotting code, so every figure that has one got here.
+    assert!(legends >= 5, "{legends} legends checked");
     // Every title and key row inside its own panel (so never over a neighbour's), clear of the
     // legend and of each other.
     let mut labels = 0;
@@ -815,6 +822,21 @@ fn every_figure_speaks_in_display_names_with_typeset_symbols_and_panel_labels() 
         }
     }
     assert!(texts >= 60, "{texts} texts checked");
+    // Greyscale: in every panel, series that differ in colour differ in marker, line style or
+    // luminance too; and a class looks the same in every figure.
+    let mut looks: std::collections::BTreeMap<String, String> = Default::default();
+    for (name, charts) in paper_figures(&d) {
+        let grey = repro::plot::check::grey_defects(&charts);
+        assert!(grey.is_empty(), "{name}: {grey:#?}");
+        for s in charts.iter().flat_map(|c| c.series.iter()) {
+            if ["very good", "good", "average", "poor", "very poor"].contains(&s.label.as_str()) {
+                let look = format!("{:?}", s.style());
+                let first = looks.entry(s.label.clone()).or_insert_with(|| look.clone());
+                assert_eq!(*first, look, "{name}: {} drawn two ways", s.label);
+            }
+        }
+    }
+    assert!(looks.len() >= 2, "{looks:?}");
     // A tick label prints the true minus sign.
     assert_eq!(repro::plot::axis_tick(-0.25), "\u{2212}0.25");
 }
@@ -969,7 +991,8 @@ fn road_summarises_a_measured_profile() {
     assert!(o.code() == 2 && o.stderr().contains("pipeline.toml"), "{}", o.all());
     assert!(j["iri"]["overall_m_per_km"].as_f64().unwrap() > 1.0);
     let (w, h, ink) = crate::common::inspect::inspect(&d.read("fig/road.png")).unwrap();
-    assert!(w == 900 && h == 3 * 380 && ink > 0.02, "{w} {h} {ink}");
+    assert!(w > 0 && h > 0 && ink > 0.02, "{w} {h} {ink}");
+    assert!(crate::common::assert_print_ready(&d.path().join("fig")) > 0);
     // The same profile as ERD (two channels, mm, scale factor 0.001 on integer micrometres).
     let text = repro::road::sample::csv();
     let z: Vec<i64> = text.lines().skip(4).map(|l| (l.split(',').nth(1).unwrap().parse::<f64>().unwrap() * 1e3).round() as i64).collect();

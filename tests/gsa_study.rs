@@ -85,14 +85,19 @@ fn a_study_screens_decomposes_and_draws_and_is_the_same_again() {
         assert!(md.contains(part), "{part}:\n{md}");
     }
     for f in ["small_morris", "small_sobol", "small_curves"] {
-        assert!(!d.read(&format!("figures/{f}.png")).is_empty() && !d.read(&format!("figures/{f}.svg")).is_empty(), "{f}");
+        let pages = crate::common::pages(&d.path().join("figures"), f);
+        assert!(!pages.is_empty(), "{f}: no page");
+        for p in pages {
+            assert!(!std::fs::read(&p).unwrap().is_empty() && !std::fs::read(p.with_extension("svg")).unwrap().is_empty(), "{}", p.display());
+        }
     }
+    assert!(crate::common::assert_print_ready(&d.path().join("figures")) >= 3);
     // Same seed, same design, same bytes (the second time from the cache).
     let names = [
         "results/small_indices.parquet",
         "results/small_runs.parquet",
         "results/SMALL.md",
-        "figures/small_curves.svg",
+        "figures/small_curves_p1.svg",
         "nearest.toml",
         "results/paper-nearest/REPORT.md",
     ];
@@ -263,7 +268,7 @@ fn a_study_run_as_tasks_of_two_phases_assembles_to_the_same_bytes() {
     let o = d.run(&["study", "small.toml"]);
     assert_eq!(o.code(), 0, "{}", o.all());
     assert_eq!(cached(), before, "the assembly computed a point");
-    for n in ["results/small_indices.parquet", "results/small_runs.parquet", "results/SMALL.md", "figures/small_curves.svg"] {
+    for n in ["results/small_indices.parquet", "results/small_runs.parquet", "results/SMALL.md", "figures/small_curves_p1.svg"] {
         assert_eq!(d.read(n), one.read(n), "{n}");
     }
     // A phase without its task, or a task that is not K/N, is refused.

@@ -11,6 +11,7 @@ mod exit;
 mod explain;
 mod export_mesh;
 mod gc;
+mod pages;
 mod rate;
 mod road;
 mod run;

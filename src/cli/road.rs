@@ -214,7 +214,7 @@ pub fn road(plan: &Plan, a: &Request) -> anyhow::Result<i32> {
         "proposed_im": im,
         "warnings": warnings,
     });
-    let pic = plot::picture(&charts(&u, &ir, &cl, &n, &g, &m.tracks[k].name), 1, (900, 380)).map_err(anyhow::Error::msg)?;
+    let pic = plot::picture(&charts(&u, &ir, &cl, &n, &g, &m.tracks[k].name), 1, (900, 420)).map_err(anyhow::Error::msg)?;
     std::fs::create_dir_all(a.out)?;
     crate::engine::store::write_atomic(&a.out.join("road.svg"), &pic.svg)?;
     crate::engine::store::write_atomic(&a.out.join("road.png"), &pic.png)?;
@@ -250,11 +250,25 @@ fn charts(u: &measured::Uniform, ir: &iri::Iri, cl: &classify::Classification, n
     let fit_pts: Vec<(f64, f64)> =
         line(&|x| cl.fit.at(x)).into_iter().filter(|p| p.0 >= lg(cl.fit.n_lo_cycle_per_m) && p.0 <= lg(cl.fit.n_hi_cycle_per_m)).collect();
     series.push(Series::line(
-        &format!("fit: Gd(0.1) = {:.0}e-6 m3, w = {:.2}, ISO {}", cl.fit.gd_n0_m3 * 1e6, cl.fit.w, cl.iso.class),
+        &format!("fit: Gd(0.1) = {:.0} \u{d7} 10\u{207b}\u{2076} m\u{b3}, w = {:.2}, ISO {}", cl.fit.gd_n0_m3 * 1e6, cl.fit.w, cl.iso.class),
         fit_pts,
         COLORS[1],
     ));
-    let ymin = psd_floor(g);
+    // The band the class is fitted on, between two dotted lines: outside it the PSD is not the
+    // class's (a synthetic profile has no content past its n2; a measured one, its filters').
+    let (ylo, yhi) = (psd_floor(g), lg(g.iter().fold(0.0f64, |a, v| a.max(*v))).max(lg(131072e-6 * (lo / ISO_N0).powi(-2))) + 0.3);
+    for (k, n) in [cl.fit.n_lo_cycle_per_m, cl.fit.n_hi_cycle_per_m].into_iter().enumerate() {
+        let label = if k == 0 {
+            format!("the fit's band, {} to {} cycle/m", plot::tick(cl.fit.n_lo_cycle_per_m), plot::tick(cl.fit.n_hi_cycle_per_m))
+        } else {
+            String::new()
+        };
+        series.push(Series::line(&label, vec![(lg(n), ylo), (lg(n), yhi)], COLORS[6]).styled(plot::Style {
+            color: COLORS[6],
+            marker: plot::Marker::None,
+            dash: plot::Dash::Dotted,
+        }));
+    }
     vec![
         Chart {
             title: format!("measured profile ({track})"),
@@ -265,10 +279,10 @@ fn charts(u: &measured::Uniform, ir: &iri::Iri, cl: &classify::Classification, n
         },
         Chart {
             title: "displacement PSD".into(),
-            x_label: "log10 n (cycle/m)".into(),
-            y_label: "log10 Gd (m3/cycle)".into(),
+            x_label: "log\u{2081}\u{2080} n (cycle/m)".into(),
+            y_label: "log\u{2081}\u{2080} Gd (m\u{b3}/cycle)".into(),
             series,
-            y_range: Some((ymin, lg(g.iter().fold(0.0f64, |a, v| a.max(*v))).max(lg(131072e-6 * (lo / ISO_N0).powi(-2))) + 0.3)),
+            y_range: Some((ylo, yhi)),
             x_range: Some((lg(lo), lg(hi))),
             ..Default::default()
         },

@@ -316,12 +316,18 @@ fn profile(plan: Option<&Plan>, case: &CaseFile, cell: &Cell, road: &RoadPlan, b
 }
 
 pub fn history_chart(h: &History, g: usize, label: &str, speed_kmh: f64, road: &str) -> Chart {
-    let mm = |v: &[f64]| -> Vec<(f64, f64)> { h.x_front_m.iter().zip(v).map(|(x, d)| (*x, d * 1e3)).collect() };
+    // Only the part from 25 m before the entry support is drawn.
+    let mm = |v: &[f64]| -> Vec<(f64, f64)> { h.x_front_m.iter().zip(v).filter(|(x, _)| **x >= -25.0).map(|(x, d)| (*x, d * 1e3)).collect() };
+    let x0 = h.x_front_m.iter().copied().fold(f64::INFINITY, f64::min);
+    let x1 = h.x_front_m.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Chart {
-        title: format!("{label}, girder {} mid-span deflection, {speed_kmh:.0} km/h, {road}", g + 1),
+        title: format!("{label}, girder {}, {speed_kmh:.0} km/h, {road}", g + 1),
         x_label: "front axle position (m)".into(),
         y_label: "deflection, downward (mm)".into(),
         series: vec![Series::line("dynamic", mm(&h.deflection_m[g]), COLORS[0]), Series::line("static", mm(&h.static_m[g]), COLORS[1]).dashed()],
+        // From 25 m before the entry support (the approach before it is the converged start,
+        // flat) to the end of the record.
+        x_range: Some((x0.max(-25.0), x1)),
         ..Default::default()
     }
 }

@@ -448,16 +448,15 @@ pub fn sweep(
     let write = |path: std::path::PathBuf, bytes: &[u8]| {
         crate::engine::store::write_atomic(&path, bytes).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()))
     };
-    let (parquet, png_path, md_path) =
-        (results.join(format!("{stem}.parquet")), figures.join(format!("{stem}.png")), results.join(format!("{}.md", stem.to_uppercase())));
+    let (parquet, md_path) = (results.join(format!("{stem}.parquet")), results.join(format!("{}.md", stem.to_uppercase())));
     write(parquet.clone(), &t.to_parquet()?)?;
-    let pic = figure(&variants, &runs).map_err(anyhow::Error::msg)?;
-    write(png_path.with_extension("svg"), &pic.svg)?;
-    write(png_path.clone(), &pic.png)?;
+    // The tornado, in pages a journal page holds each.
+    let pics = figure(&variants, &runs).map_err(anyhow::Error::msg)?;
+    super::pages::write(figures, &stem, &pics)?;
     let md = section(path, &stem, &variants, &runs, &skipped);
     let title = title.unwrap_or_else(|| "Sensitivity of the paper's conclusions".into());
     write(md_path.clone(), format!("# {title}\n\n{md}").as_bytes())?;
-    println!("wrote {}, {}, {}", parquet.display(), png_path.display(), md_path.display());
+    println!("wrote {}, {} ({} pages), {}", parquet.display(), figures.join(&stem).display(), pics.len(), md_path.display());
     // The run's page embeds the study: it is written anew with it.
     if let Some(p) = crate::site::write(results, figures)? {
         println!("wrote {}", p.display());
@@ -466,9 +465,11 @@ pub fn sweep(
 }
 
 /// The tornado: per metric, each factor's range over its variants against the base.
-fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<crate::plot::Picture, crate::plot::PlotError> {
-    use crate::plot::tornado::{picture, Panel};
-    let Some((_, base)) = runs.first() else { return picture(&[], 1, (780, 640)) };
+fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<Vec<crate::plot::Picture>, crate::plot::PlotError> {
+    use crate::plot::tornado::{pages, Panel};
+    // A panel's rows: at most MOST_ROWS factors, a 7 pt line each.
+    let cell = (780, 120 + 36 * crate::plot::tornado::MOST_ROWS as u32);
+    let Some((_, base)) = runs.first() else { return pages(&[], 1, cell) };
     let panels: Vec<Panel> = base
         .iter()
         .enumerate()
@@ -480,10 +481,11 @@ fn figure(variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)]) -> Result<
                 *e = (e.0.min(x), e.1.max(x));
             }
             let (x_label, integer) = axis_of(metric);
-            Panel { title: metric.clone(), x_label, integer, base: *b, rows: by.into_iter().map(|(k, (lo, hi))| (k.to_string(), lo, hi)).collect() }
+            let title = format!("{} {}", crate::stage_figures::names::panel(j), crate::stage_figures::names::metric(metric));
+            Panel { title, x_label, integer, base: *b, rows: by.into_iter().map(|(k, (lo, hi))| (k.to_string(), lo, hi)).collect() }
         })
         .collect();
-    picture(&panels, 2, (780, 640))
+    pages(&panels, 2, cell)
 }
 
 /// A metric's axis label with its unit, and whether it is a count (integer ticks).
@@ -492,19 +494,19 @@ pub(super) fn axis_of(metric: &str) -> (String, bool) {
     let label = if count {
         "count"
     } else if metric.starts_with("mean IM") {
-        "mean impact factor (-)"
+        "mean impact factor"
     } else if metric.starts_with("beta") {
-        "reliability index beta (-)"
+        "reliability index \u{3b2}"
     } else if metric.contains("(points)") {
         "percentage points"
     } else if metric.contains("confidence") {
-        "confidence level (-)"
+        "confidence level"
     } else if metric.contains("permutation p") {
-        "p-value (-)"
+        "p-value"
     } else if metric.contains("share") {
-        "share of cells (-)"
+        "share of cells"
     } else {
-        "ratio (-)"
+        "ratio"
     };
     (label.to_string(), count)
 }
@@ -513,7 +515,7 @@ pub(super) fn axis_of(metric: &str) -> (String, bool) {
 fn section(path: &Path, stem: &str, variants: &[Variant], runs: &[(usize, Vec<(String, f64)>)], skipped: &[(String, String)]) -> String {
     let mut s = String::new();
     let w = &mut s;
-    let _ = writeln!(w, "Written by `repro sweep {}`: the base and its variants on one cache; `results/{stem}.parquet` has every number, `figures/{stem}.png` the tornado (bars: the range over a factor's variants; line: the base).\n", path.display());
+    let _ = writeln!(w, "Written by `repro sweep {}`: the base and its variants on one cache; `results/{stem}.parquet` has every number, the figure `figures/{stem}` the tornado (bars: the range over a factor's variants; line: the base), in as many pages (`{stem}_p1.png`, ...) as a journal page needs.\n", path.display());
     let verdicts: Vec<(usize, Vec<(&str, bool)>)> = runs.iter().map(|(vi, m)| (*vi, conclusions(m))).collect();
     if let Some((_, first)) = verdicts.first() {
         let _ = writeln!(w, "| the paper's conclusion | holds in | fails under |\n|---|---|---|");

@@ -4,7 +4,7 @@
 //! truck's part and the bridge's; this command runs it and writes what it found.
 //!
 //! Writes `results/tails.parquet` (one row per crossing), `results/TAILS.md` (the findings,
-//! with the numbers) and `figures/tails.png` (the split over all crossings, and the histories of
+//! with the numbers) and the figure `figures/tails` in pages (the split over all crossings, and the histories of
 //! the most negative, the furthest above its case and the largest crossing); the three are case
 //! files `results/tails/*.toml` too, so `repro simulate` shows them (README).
 
@@ -62,9 +62,8 @@ fn tails(env: &super::env::Env, plan: &Plan, results: &Path, figures: &Path) -> 
     // The published table: the stage's, less the split's own IM (within 1e-9 of `im`).
     write(results.join("tails.parquet"), &table.without(stage_tails::columns::SPLIT_IM).to_parquet()?)?;
     let ext = extremes(&rows);
-    let pic = figure(plan, &bridges, &truck, &settings, &rows, &ext)?;
-    write(figures.join("tails.svg"), &pic.svg)?;
-    write(figures.join("tails.png"), &pic.png)?;
+    let pics = figure(plan, &bridges, &truck, &settings, &rows, &ext)?;
+    super::pages::write(figures, "tails", &pics)?;
     std::fs::create_dir_all(results.join("tails")).with_context(|| format!("cannot create {}", results.join("tails").display()))?;
     for (name, i) in ext {
         write(results.join("tails").join(format!("{name}.toml")), case_file(&rows[i]).as_bytes())?;
@@ -72,7 +71,13 @@ fn tails(env: &super::env::Env, plan: &Plan, results: &Path, figures: &Path) -> 
     write(results.join("TAILS.md"), report(&rows, &ext).as_bytes())?;
     // The run's page embeds the study: it is written anew with it.
     crate::site::write(results, figures)?;
-    println!("wrote {}, {}, {}", results.join("tails.parquet").display(), figures.join("tails.png").display(), results.join("TAILS.md").display());
+    println!(
+        "wrote {}, {} ({} pages), {}",
+        results.join("tails.parquet").display(),
+        figures.join("tails").display(),
+        pics.len(),
+        results.join("TAILS.md").display()
+    );
     Ok(0)
 }
 
@@ -145,7 +150,7 @@ fn report(rows: &[Row], extremes: &[(&'static str, usize)]) -> String {
     let all_im: Vec<f64> = rows.iter().map(|r| r.split.im).collect();
     let truck: Vec<f64> = rows.iter().map(|r| r.split.truck_part).collect();
     let bridge: Vec<f64> = rows.iter().map(|r| r.split.bridge_part).collect();
-    let _ = writeln!(w, "Written by `repro tails` over the {} crossings of the main bridges (both load cases), each run again with its whole history; every rerun IM equals `impact_factors.parquet`'s to 1e-9. Each IM is split into a **truck part**, max R_q / R_s - 1 with R_q(t) the girder's static deflection under the truck's dynamic tyre forces at their positions, and a **bridge part**, (R_d - max R_q) / R_s. `results/tails.parquet` has every crossing; `figures/tails.png` shows the split and the three extreme crossings (the most negative, the furthest above its case, the largest), whose case files are in `results/tails/` for `repro simulate`.\n", rows.len());
+    let _ = writeln!(w, "Written by `repro tails` over the {} crossings of the main bridges (both load cases), each run again with its whole history; every rerun IM equals `impact_factors.parquet`'s to 1e-9. Each IM is split into a **truck part**, max R_q / R_s - 1 with R_q(t) the girder's static deflection under the truck's dynamic tyre forces at their positions, and a **bridge part**, (R_d - max R_q) / R_s. `results/tails.parquet` has every crossing; the figure `figures/tails` (PNG and SVG, in as many pages `tails_p1`, `tails_p2`, ... as a journal page needs) shows the split and the three extreme crossings (the most negative, the furthest above its case, the largest), whose case files are in `results/tails/` for `repro simulate`.\n", rows.len());
     let _ = writeln!(w, "Over all crossings: correlation of IM with the truck part {:.3}, with the bridge part {:.3}; median truck part {:.3}, median bridge part {:.3}.\n", corr(&all_im, &truck), corr(&all_im, &bridge), median(truck.clone()), median(bridge.clone()));
     let groups: [(&str, Box<dyn Fn(&Row) -> bool>); 3] = [
         ("non-positive IMs (IM <= 0)", Box::new(|r: &Row| r.split.im <= 0.0)),
@@ -232,18 +237,26 @@ fn figure(
     settings: &study::Settings,
     rows: &[Row],
     extremes: &[(&'static str, usize)],
-) -> anyhow::Result<plot::Picture> {
+) -> anyhow::Result<Vec<plot::Picture>> {
     let pts =
         |keep: &dyn Fn(&Row) -> bool| -> Vec<(f64, f64)> { rows.iter().filter(|r| keep(r)).map(|r| (r.split.truck_part, r.split.im)).collect() };
     let far = |r: &Row| r.case_mean > 0.0 && r.split.im >= FAR_ABOVE * r.case_mean;
     let scatter = Chart {
-        title: "every crossing: IM against its truck part (the axle loads applied statically)".into(),
-        x_label: "truck part, max R_q / R_s - 1".into(),
+        title: "every crossing: IM against its truck part".into(),
+        x_label: "truck part, max Rq / Rs \u{2212} 1".into(),
         y_label: "IM".into(),
         series: vec![
             Series::points("other crossings", pts(&|r| r.split.im > 0.0 && !far(r)), COLORS[0]),
-            Series::points("IM \u{2264} 0", pts(&|r| r.split.im <= 0.0), COLORS[1]),
-            Series::points("IM \u{2265} 3 \u{d7} case mean", pts(&far), COLORS[2]),
+            Series::points("IM \u{2264} 0", pts(&|r| r.split.im <= 0.0), COLORS[1]).styled(plot::Style {
+                color: COLORS[1],
+                marker: plot::Marker::Square,
+                dash: plot::Dash::Solid,
+            }),
+            Series::points("IM \u{2265} 3 \u{d7} case mean", pts(&far), COLORS[2]).styled(plot::Style {
+                color: COLORS[6],
+                marker: plot::Marker::Cross,
+                dash: plot::Dash::Solid,
+            }),
             {
                 let (lo, hi) = rows.iter().fold((0.0f64, 0.0f64), |(a, b), r| (a.min(r.split.truck_part), b.max(r.split.truck_part)));
                 Series::line("IM = truck part (no bridge part)", vec![(lo, lo), (hi, hi)], COLORS[4]).dashed()
@@ -270,9 +283,13 @@ fn figure(
             x_label: "front axle position (m)".into(),
             y_label: "mid-span deflection, downward (mm)".into(),
             series: vec![
-                Series::line("dynamic R_d(t)", mm(&|n| h.deflection_m[g][n]), COLORS[0]),
-                Series::line("static under the dynamic tyre forces R_q(t)", mm(&rq), COLORS[2]),
-                Series::line("static R_s(t)", mm(&|n| h.static_m[g][n]), COLORS[1]).dashed(),
+                Series::line("dynamic Rd(t)", mm(&|n| h.deflection_m[g][n]), COLORS[0]),
+                Series::line("static under the dynamic tyre forces Rq(t)", mm(&rq), COLORS[2]).styled(plot::Style {
+                    color: COLORS[2],
+                    marker: plot::Marker::None,
+                    dash: plot::Dash::Dotted,
+                }),
+                Series::line("static Rs(t)", mm(&|n| h.static_m[g][n]), COLORS[1]).dashed(),
             ],
             ..Default::default()
         });
@@ -289,5 +306,5 @@ fn figure(
             ..Default::default()
         });
     }
-    plot::picture(&charts, 1, (900, 360)).map_err(anyhow::Error::msg)
+    plot::pages(&charts, 1, (900, 360), plot::Print::Double).map_err(anyhow::Error::msg)
 }

@@ -13,6 +13,7 @@
 //! between a publish and the page) from the page of this set: [`check`].
 
 pub mod markdown;
+mod summary;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -157,8 +158,12 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
     let mut anchors: BTreeMap<String, String> = shown.iter().map(|(f, _, _)| (f.clone(), figure_anchor(f))).collect();
     for (md, png, anchor, _, _) in &studies {
         anchors.insert(md.to_string(), anchor.to_string());
-        if figures.join(png).exists() {
-            anchors.insert(png.to_string(), format!("{anchor}-figure"));
+        for (k, page) in pages(figures, png).iter().enumerate() {
+            anchors.insert(page.clone(), format!("{anchor}-figure{}", if k == 0 { String::new() } else { format!("-{}", k + 1) }));
+        }
+        // A link to the one-page name reaches the first page.
+        if !pages(figures, png).is_empty() {
+            anchors.entry(png.to_string()).or_insert_with(|| format!("{anchor}-figure"));
         }
     }
 
@@ -179,8 +184,12 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
     s += &format!("<title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n", escape(&title));
     s += "<body>\n<header>\n";
     s += &format!("<h1>{}</h1>\n", escape(&title));
+    if let Some((_, bytes)) = published(&manifest, results, figures, "verification.parquet") {
+        let table = crate::engine::Table::from_parquet(&bytes).map_err(|e| anyhow::anyhow!("verification.parquet: {e}"))?;
+        s += &summary::html(&table, &slug("report-", summary::DEPARTURES))?;
+    }
     s += &format!(
-        "<p class=\"provenance\">repro {} · seed {} · stage <code>report</code>, key <code>{}</code> · manifest <code>{}</code></p>\n",
+        "<details class=\"provenance\"><summary>Provenance</summary><p>repro {} · seed {} · stage <code>report</code>, key <code>{}</code> · manifest <code>{}</code></p></details>\n",
         escape(&report_rec.crate_version),
         escape(&seed),
         &report_rec.key[..report_rec.key.len().min(16)],
@@ -211,8 +220,11 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
     for (_, png, anchor, by, text) in &studies {
         s += &format!("<section id=\"{anchor}\">\n<p class=\"written-by\">Written by <code>{}</code>.</p>\n", escape(by));
         s += &to_html(text, &format!("{anchor}-"), &anchors, 1, &exists);
-        if let Ok(bytes) = std::fs::read(figures.join(png)) {
-            s += &figure(&format!("{anchor}-figure"), &format!("figures/{png}"), &bytes, &format!("{to_figures}{png}"));
+        for (k, page) in pages(figures, png).iter().enumerate() {
+            if let Ok(bytes) = std::fs::read(figures.join(page)) {
+                let id = format!("{anchor}-figure{}", if k == 0 { String::new() } else { format!("-{}", k + 1) });
+                s += &figure(&id, &format!("figures/{page}"), &bytes, &format!("{to_figures}{page}"));
+            }
         }
         s += "</section>\n";
     }
@@ -256,6 +268,16 @@ fn figure(id: &str, caption: &str, png: &[u8], src: &str) -> String {
         escape(src),
         escape(caption),
     )
+}
+
+/// The pages of the study figure `png` in `figures`: itself, or `stem_p1.png`, `stem_p2.png`, ...
+/// (`plot::page_stems`); empty when there is none.
+fn pages(figures: &Path, png: &str) -> Vec<String> {
+    let stem = png.trim_end_matches(".png");
+    if figures.join(png).exists() {
+        return vec![png.to_string()];
+    }
+    (1..).map(|k| format!("{stem}_p{k}.png")).take_while(|p| figures.join(p).exists()).collect()
 }
 
 fn figure_anchor(file: &str) -> String {

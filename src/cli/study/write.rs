@@ -10,7 +10,7 @@ use super::nearest::Nearest;
 use super::Run;
 use crate::engine::{Column, Table};
 use crate::gsa::{SaltelliDesign, SobolResult};
-use crate::plot::{Chart, Series, COLORS};
+use crate::plot::{Chart, Dash, Marker, Series, Style, COLORS};
 
 pub struct Outputs<'a> {
     pub stem: &'a str,
@@ -37,14 +37,18 @@ impl Outputs<'_> {
             write(results.join(format!("{s}_runs.parquet")), &self.runs_table().to_parquet()?)?,
             write(results.join(format!("{s}_indices.parquet")), &self.indices_table().to_parquet()?)?,
         ];
-        for (name, charts, cols) in [("morris", self.morris_charts(), 3), ("sobol", self.sobol_charts(), 3), ("curves", self.curve_charts(), 3)] {
+        // Each figure in as many pages as a journal page needs; the full detail is in the tables.
+        let n = self.study.factors.len();
+        for (name, charts, cell) in [
+            ("morris", self.morris_charts(), (700, 240 + 22 * n as u32)),
+            ("sobol", self.sobol_charts(), (700, 240 + 22 * self.kept.len() as u32)),
+            ("curves", self.curve_charts(), (560, 420)),
+        ] {
             if charts.is_empty() {
                 continue;
             }
-            let pic = crate::plot::picture(&charts, cols, (520, 380)).map_err(anyhow::Error::msg)?;
-            let png = figures.join(format!("{s}_{name}.png"));
-            out.push(write(png.with_extension("svg"), &pic.svg)?);
-            out.push(write(png, &pic.png)?);
+            let pics = crate::plot::pages(&charts, 2, cell, crate::plot::Print::Double).map_err(anyhow::Error::msg)?;
+            out.extend(super::super::pages::write(figures, &format!("{s}_{name}"), &pics)?);
         }
         out.push(write(results.join(format!("{}.md", s.to_uppercase())), self.markdown().as_bytes())?);
         Ok(out)
@@ -347,53 +351,78 @@ impl Outputs<'_> {
         }
     }
 
-    /// Per departure: mu* of every factor with its interval, sigma, and the threshold.
+    /// Per departure, a dot plot: a row per factor, its mu* with its interval and its sigma, and
+    /// the screening threshold; one key for the figure.
     fn morris_charts(&self) -> Vec<Chart> {
         let names: Vec<String> = self.study.factors.iter().map(|f| f.factor.name.clone()).collect();
-        self.screening
+        let mut charts: Vec<Chart> = self
+            .screening
             .rows
             .iter()
             .enumerate()
             .map(|(j, (dj, stats))| {
-                let x = |i: usize| i as f64;
-                let mu = Series::points("mu*", stats.iter().enumerate().map(|(i, s)| (x(i), s.0.mu_star)).collect(), COLORS[0])
-                    .with_band(stats.iter().map(|s| s.1).collect());
-                let sigma = Series::points("sigma", stats.iter().enumerate().map(|(i, s)| (x(i), s.0.sigma)).collect(), COLORS[1]);
+                let mut series = intervals(stats.iter().enumerate().map(|(i, s)| (i as f64, s.1)), COLORS[0]);
+                series.push(Series::points(
+                    "\u{3bc}* (line: its interval)",
+                    stats.iter().enumerate().map(|(i, s)| (s.0.mu_star, i as f64)).collect(),
+                    COLORS[0],
+                ));
+                series.push(
+                    Series::points("\u{3c3}", stats.iter().enumerate().map(|(i, s)| (s.0.sigma, i as f64 + 0.3)).collect(), COLORS[1])
+                        .styled(Style { color: COLORS[1], marker: Marker::Square, dash: Dash::Solid }),
+                );
                 let t = self.screening.thresholds[j];
-                let thr = Series::line("threshold", vec![(-0.5, t), (stats.len() as f64 - 0.5, t)], COLORS[6]).dashed();
+                series.push(Series::line("screening threshold", vec![(t, -0.5), (t, stats.len() as f64 - 0.5)], COLORS[6]).dashed());
                 Chart {
                     title: self.deps[*dj].what.clone(),
-                    x_label: "factor".into(),
-                    y_label: format!("mu*, sigma: {}", super::super::sweep::axis_of(&self.deps[*dj].metric).0),
-                    series: vec![mu, sigma, thr],
-                    x_categories: Some(names.clone()),
+                    x_label: format!("\u{3bc}*, \u{3c3}: {}", super::super::sweep::axis_of(&self.deps[*dj].metric).0),
+                    y_categories: Some(names.clone()),
+                    y_range: Some((-0.5, names.len() as f64 - 0.5)),
+                    series,
                     ..Default::default()
                 }
             })
-            .collect()
+            .collect();
+        keyed(&mut charts);
+        charts
     }
 
-    /// Per departure: S1 and ST of the kept factors with their intervals.
+    /// Per departure, a dot plot: a row per kept factor, its S1 and ST with their intervals; one
+    /// key for the figure.
     fn sobol_charts(&self) -> Vec<Chart> {
         let Some((_, res)) = self.sobol else { return Vec::new() };
-        res.iter()
+        let mut charts: Vec<Chart> = res
+            .iter()
             .enumerate()
             .filter_map(|(j, r)| {
                 let r = r.as_ref().ok()?;
-                let s1 = Series::points("S1", r.indices.iter().enumerate().map(|(i, x)| (i as f64, x.first)).collect(), COLORS[0])
-                    .with_band(r.indices.iter().map(|x| x.first_interval).collect());
-                let st = Series::points("ST", r.indices.iter().enumerate().map(|(i, x)| (i as f64 + 0.2, x.total)).collect(), COLORS[1])
-                    .with_band(r.indices.iter().map(|x| x.total_interval).collect());
+                let mut series = intervals(r.indices.iter().enumerate().map(|(i, x)| (i as f64, x.first_interval)), COLORS[0]);
+                series.extend(intervals(r.indices.iter().enumerate().map(|(i, x)| (i as f64 + 0.3, x.total_interval)), COLORS[1]));
+                series.push(Series::points(
+                    "S1, first order (line: its interval)",
+                    r.indices.iter().enumerate().map(|(i, x)| (x.first, i as f64)).collect(),
+                    COLORS[0],
+                ));
+                series.push(
+                    Series::points(
+                        "ST, total (line: its interval)",
+                        r.indices.iter().enumerate().map(|(i, x)| (x.total, i as f64 + 0.3)).collect(),
+                        COLORS[1],
+                    )
+                    .styled(Style { color: COLORS[1], marker: Marker::Square, dash: Dash::Solid }),
+                );
                 Some(Chart {
                     title: self.deps[j].what.clone(),
-                    x_label: "factor".into(),
-                    y_label: "Sobol' index".into(),
-                    series: vec![s1, st],
-                    x_categories: Some(r.indices.iter().map(|x| x.name.clone()).collect()),
+                    x_label: "Sobol\u{2019} index".into(),
+                    y_categories: Some(r.indices.iter().map(|x| x.name.clone()).collect()),
+                    y_range: Some((-0.5, r.indices.len() as f64 - 0.5)),
+                    series,
                     ..Default::default()
                 })
             })
-            .collect()
+            .collect();
+        keyed(&mut charts);
+        charts
     }
 
     /// Per departure: each kept factor's curve over its normalised range, with its intervals,
@@ -403,7 +432,8 @@ impl Outputs<'_> {
         if curves.is_empty() {
             return Vec::new();
         }
-        self.deps
+        let mut charts: Vec<Chart> = self
+            .deps
             .iter()
             .map(|d| {
                 let mut series: Vec<Series> = self
@@ -415,7 +445,7 @@ impl Outputs<'_> {
                         let ok: Vec<(&Run, &super::evaluate::Metrics)> =
                             curves.iter().filter(|r| !r.values[i].is_nan()).filter_map(|r| r.result.as_ref().ok().map(|m| (*r, &m.0))).collect();
                         let pts = ok.iter().map(|(r, m)| (unit(f, r.values[i]), value(m, &d.metric).0)).collect();
-                        let line = Series::line(&f.name, pts, COLORS[c % COLORS.len()]).with_markers();
+                        let line = Series::line(&f.name, pts, COLORS[0]).styled(crate::stage_figures::styles::nth(c));
                         let ci: Vec<(f64, f64)> = ok.iter().map(|(_, m)| interval(m, &d.metric)).collect();
                         if ci.iter().all(|c| c.0.is_finite()) && !ci.is_empty() {
                             line.with_band(ci)
@@ -462,6 +492,33 @@ impl Outputs<'_> {
                     ..Default::default()
                 }
             })
-            .collect()
+            .collect();
+        keyed(&mut charts);
+        charts
     }
+}
+
+/// An interval per row of a dot plot: a line from lo to hi at height y, unlabelled.
+fn intervals(rows: impl Iterator<Item = (f64, (f64, f64))>, color: crate::plot::RGBColor) -> Vec<Series> {
+    rows.filter(|(_, (lo, hi))| lo.is_finite() && hi.is_finite()).map(|(y, (lo, hi))| Series::line("", vec![(lo, y), (hi, y)], color)).collect()
+}
+
+/// One key for a figure's panels: the labelled series of its panels, once each, in a key panel
+/// of their own; the panels keep no labels (panel labels (a), (b), ... on every panel).
+fn keyed(charts: &mut Vec<Chart>) {
+    let mut rows: Vec<Series> = Vec::new();
+    for s in charts.iter().flat_map(|c| c.series.iter()).filter(|s| !s.label.is_empty()) {
+        if !rows.iter().any(|r| r.label == s.label) {
+            let mut r = s.clone();
+            r.band.clear();
+            rows.push(r);
+        }
+    }
+    for c in charts.iter_mut() {
+        c.series.iter_mut().for_each(|s| s.label.clear());
+    }
+    if !rows.is_empty() {
+        charts.push(Chart { title: "key".into(), series: rows, legend_only: true, ..Default::default() });
+    }
+    crate::stage_figures::names::label_panels(charts);
 }
