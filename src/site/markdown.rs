@@ -58,6 +58,20 @@ pub fn escape(s: &str) -> String {
 /// Markdown's own HTML is shown as text: nothing of a document runs in the page. The first
 /// heading level is shifted by `shift` (a study's "#" title becomes an "h2" under the page's).
 pub fn to_html(md: &str, prefix: &str, anchors: &BTreeMap<String, String>, shift: u8, exists: &dyn Fn(&str) -> bool) -> String {
+    to_html_folding(md, prefix, anchors, shift, exists, &|_| false)
+}
+
+/// `to_html`, with every section under an `h2` whose text `fold` accepts collapsed into a
+/// `<details>` (its heading the summary): closed until opened, or until a link to an anchor
+/// inside it is followed (the browser opens it).
+pub fn to_html_folding(
+    md: &str,
+    prefix: &str,
+    anchors: &BTreeMap<String, String>,
+    shift: u8,
+    exists: &dyn Fn(&str) -> bool,
+    fold: &dyn Fn(&str) -> bool,
+) -> String {
     let mut kept: Vec<bool> = Vec::new();
     let events: Vec<Event> = Parser::new_ext(md, Options::ENABLE_TABLES)
         .filter_map(|e| match e {
@@ -73,6 +87,7 @@ pub fn to_html(md: &str, prefix: &str, anchors: &BTreeMap<String, String>, shift
         })
         .collect();
     let mut out = String::new();
+    let mut folded = false;
     let mut i = 0;
     while i < events.len() {
         match &events[i] {
@@ -81,7 +96,17 @@ pub fn to_html(md: &str, prefix: &str, anchors: &BTreeMap<String, String>, shift
                 let inner = &events[i + 1..end];
                 let n = (*level as u8 + shift).min(6);
                 let id = slug(prefix, &plain(inner));
-                out += &format!("<h{n} id=\"{}\">{}</h{n}>\n", escape(&id), render(inner));
+                let h = format!("<h{n} id=\"{}\">{}</h{n}>\n", escape(&id), render(inner));
+                if folded && n <= 2 {
+                    out += "</details>\n";
+                    folded = false;
+                }
+                if n == 2 && fold(&plain(inner)) {
+                    out += &format!("<details class=\"section\"><summary>{h}</summary>\n");
+                    folded = true;
+                } else {
+                    out += &h;
+                }
                 i = end + 1;
             }
             Event::Start(Tag::Table(_)) => {
@@ -97,6 +122,9 @@ pub fn to_html(md: &str, prefix: &str, anchors: &BTreeMap<String, String>, shift
                 out += &render(&events[start..i]);
             }
         }
+    }
+    if folded {
+        out += "</details>\n";
     }
     out
 }
@@ -224,6 +252,9 @@ mod tests {
         // The document's own HTML is text, not markup.
         assert!(h.contains("a &lt;b&gt;"), "{h}");
         // A table without a `row` column has no anchors; "disagrees" is no verdict.
+        let f = to_html_folding("# A\n\ntext\n\n## B\n\nmore\n\n# C\n\nlast\n", "x-", &BTreeMap::new(), 1, &|_| true, &|h| h == "A");
+        assert_eq!(f.matches("<details").count(), 1, "{f}");
+        assert!(f.contains("<details class=\"section\"><summary><h2 id=\"x-a\">A</h2>\n</summary>") && f.find("</details>") < f.find("x-c"), "{f}");
         let t = to_html("| a | b |\n|---|---|\n| 1 | disagrees |\n", "", &BTreeMap::new(), 0, &|_| true);
         assert!(!t.contains("id=\"check-") && !t.contains("class=\"v-"), "{t}");
         // A rule that ends in a verdict word is no verdict; in a table with a verdict column

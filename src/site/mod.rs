@@ -24,7 +24,7 @@ use crate::engine::key::content_hash;
 use crate::engine::publish::{Destinations, Manifest};
 use crate::engine::store::write_atomic;
 use crate::stage_statistics::catalogue::FIGURES;
-use markdown::{escape, slug, to_html};
+use markdown::{escape, slug, to_html, to_html_folding};
 
 /// The page's file name, in the results directory.
 pub const INDEX: &str = "index.html";
@@ -43,6 +43,10 @@ const STUDIES: [(&str, &str, &str, &str); 4] = [
 ];
 
 const STYLE: &str = include_str!("style.css");
+
+/// The report's long sections, folded on the page (a link into one opens it): every check, the
+/// formula checks, the calibration, the fits and the choices.
+const FOLDED: [&str; 5] = ["Reproduction checks", "Formula checks", "Calibration", "What was fitted", "Choices this run used"];
 
 /// Writes `results/index.html` for the published set in `results` and `figures`, and returns its
 /// path; `None` when no report is published there. A mixed set is refused: its page would hold
@@ -208,7 +212,9 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
 
     s += "<section id=\"report\">\n";
     let exists = |url: &str| results.join(url).exists();
-    s += &to_html(report.split_once('\n').map_or("", |(_, rest)| rest), "report-", &anchors, 0, &exists);
+    s += &to_html_folding(report.split_once('\n').map_or("", |(_, rest)| rest), "report-", &anchors, 0, &exists, &|h| {
+        FOLDED.iter().any(|f| h.starts_with(f))
+    });
     s += "</section>\n";
 
     s += "<section id=\"figures\">\n<h2>Figures</h2>\n";
@@ -219,7 +225,8 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
 
     for (_, png, anchor, by, text) in &studies {
         s += &format!("<section id=\"{anchor}\">\n<p class=\"written-by\">Written by <code>{}</code>.</p>\n", escape(by));
-        s += &to_html(text, &format!("{anchor}-"), &anchors, 1, &exists);
+        // A study is long: its body folds under its title.
+        s += &to_html_folding(text, &format!("{anchor}-"), &anchors, 1, &exists, &|_| true);
         for (k, page) in pages(figures, png).iter().enumerate() {
             if let Ok(bytes) = std::fs::read(figures.join(page)) {
                 let id = format!("{anchor}-figure{}", if k == 0 { String::new() } else { format!("-{}", k + 1) });

@@ -336,7 +336,7 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     d.extend(codes_on_span());
     e.push(lrfd_on_speed());
     let level = plan.statistics.bootstrap_level * 100.0;
-    let mut charts = vec![
+    let charts = vec![
         Chart {
             title: "mean IM against span".into(),
             x_label: "span (m)".into(),
@@ -377,8 +377,16 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
             ..Default::default()
         },
     ];
-    // One legend for the figure, in three groups: the load cases of (a)-(c), the classes of
-    // (d)-(e), the codes and the intervals of every panel.
+    // Which panels this design can draw: one span (a single bridge, a measured road's run) has
+    // no panel against span, one class none against class. Groups: the load cases' panels, the
+    // classes'.
+    let keep = [spans.len() > 1, true, classes.len() > 1, spans.len() > 1, true];
+    let mut groups: [Vec<Chart>; 2] = [Vec::new(), Vec::new()];
+    for (k, c) in charts.into_iter().enumerate().filter(|(k, _)| keep[*k]) {
+        groups[usize::from(k >= 3)].push(c);
+    }
+    // One legend for the figure, in three groups: the load cases' series, the classes', the
+    // codes and the intervals of every panel.
     let mut keyed: Vec<Series> = Vec::new();
     let mut once = |from: &[&Chart], heading: &str, keep: &dyn Fn(&Series) -> bool| {
         keyed.push(Series::heading(heading));
@@ -391,8 +399,9 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
         }
     };
     let is_code = |s: &Series| s.label.starts_with("AASHTO");
-    once(&[&charts[0], &charts[1], &charts[2]], "load cases, pooled over the classes", &|s| !is_code(s));
-    once(&[&charts[3], &charts[4]], "road classes, both load cases", &|s| !is_code(s));
+    once(&groups[0].iter().collect::<Vec<_>>(), "load cases, pooled over the classes", &|s| !is_code(s));
+    once(&groups[1].iter().collect::<Vec<_>>(), "road classes, both load cases", &|s| !is_code(s));
+    let mut charts: Vec<Chart> = groups.into_iter().flatten().collect();
     once(&charts.iter().collect::<Vec<_>>(), "every panel", &is_code);
     // A swatch, not a line: a series whose one interval is unset draws as the band's colour.
     keyed.push(
@@ -401,11 +410,6 @@ pub fn fig_parameters(plan: &Params, boot: &Table) -> Result<Vec<Chart>, StageEr
     );
     for c in &mut charts {
         c.series.iter_mut().for_each(|s| s.label.clear());
-    }
-    // One span (a single bridge, a measured road's run): no panel against span.
-    if spans.len() < 2 {
-        charts.remove(3);
-        charts.remove(0);
     }
     charts.push(Chart { title: "key".into(), series: keyed, legend_only: true, ..Default::default() });
     names::label_panels(&mut charts);
