@@ -363,11 +363,13 @@ fn with_headroom(y: (f64, f64), headroom: f64) -> (f64, f64) {
 }
 
 /// Places the legend: the first corner of the plot area (upper left, upper right, lower left,
-/// lower right) whose box holds no data pixel; failing all four, the y range grows (a quarter of
+/// lower right) whose box holds no data pixel; failing all four, the y range grows (a tenth of
 /// its height at a time) until an upper corner is free. Returns the headroom and the legend's box
 /// relative to the plotting area's top left.
 fn place_legend(c: &Chart, w: u32, h: u32, least: f64) -> Result<(f64, Option<Rect>), PlotError> {
-    for headroom in [0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0].into_iter().filter(|h| *h >= least) {
+    // In steps of a tenth of the data's height, so that the axis holds the data and the
+    // legend's own room and no more.
+    for headroom in (0..=20).map(|k| k as f64 / 10.0).filter(|h| *h >= least) {
         let mut svg = String::new();
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         let l = draw_at(&root, c, headroom, None)?;
