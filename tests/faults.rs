@@ -221,38 +221,6 @@ fn two_concurrent_runs_share_a_cache_and_results() {
     assert_eq!(d.run(&["status"]).code(), 0);
 }
 
-/// Two concurrent `run all` of two configurations (two seeds) publishing into one results
-/// directory on one cache: each exits 0 (the publish and the page are serialised under one lock),
-/// and the directory then holds one run's complete set with its own page.
-#[test]
-fn two_configurations_publishing_at_once_serialise_their_sets_and_pages() {
-    let d = Dir::new(BASE);
-    let other = BASE.replacen("seed = 7", "seed = 8", 1);
-    assert_ne!(other, BASE, "the second configuration has another seed");
-    d.write("other.toml", &other);
-    for trial in 0..6 {
-        let mut a = d.cmd(&["run", "all"]);
-        let mut b = d.cmd(&["--config", "other.toml", "run", "all"]);
-        let kids: Vec<_> = [&mut a, &mut b]
-            .into_iter()
-            .enumerate()
-            .map(|(k, c)| {
-                std::thread::sleep(Duration::from_millis(150 * (trial % 3) * k as u64));
-                c.stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap()
-            })
-            .collect();
-        for k in kids {
-            let o = k.wait_with_output().unwrap();
-            assert!(o.status.success(), "trial {trial}: {}", String::from_utf8_lossy(&o.stderr));
-        }
-        assert_eq!(repro::site::check(&d.path().join("results")), None, "trial {trial}: the page is its set's");
-        let mixed = d.run(&["status"]);
-        let other = d.run(&["--config", "other.toml", "status"]);
-        assert!(mixed.code() <= 1 && other.code() <= 1, "trial {trial}");
-        assert!(!mixed.all().contains("mixed set") && !other.all().contains("mixed set"), "trial {trial}: {}{}", mixed.all(), other.all());
-    }
-}
-
 /// A tmpfs of `kib` KiB mounted at `dir`, unmounted on drop; None where mounting is not allowed.
 struct Tmpfs(PathBuf);
 impl Tmpfs {

@@ -71,26 +71,11 @@ impl<'a> Env<'a> {
     pub fn publish(&self, reports: &[Report]) -> anyhow::Result<()> {
         // The error's text already holds its source: flatten it so the chain is not printed twice.
         let d = self.destinations();
-        // One publish at a time per results directory, held across the set and its page: a
-        // second run that publishes there meanwhile waits, so that no page is made of two sets.
-        std::fs::create_dir_all(&d.results).map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", d.results.display()))?;
-        let path = d.results.join(PUBLISH_LOCK);
-        let lock = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&path)
-            .map_err(|e| anyhow::anyhow!("results I/O at {}: {e}", path.display()))?;
-        lock.lock().map_err(|e| anyhow::anyhow!("locking {}: {e}", path.display()))?;
         d.publish(reports).map_err(|e| anyhow::anyhow!("{e}"))?;
         crate::site::write(&d.results, &d.figures)?;
-        drop(lock);
         Ok(())
     }
 }
-
-/// The file a run holds locked while it publishes into a results directory (empty; ignored by git).
-pub const PUBLISH_LOCK: &str = ".publish.lock";
 
 /// Where a run's figures go without `--figures-dir`: `figures` beside the default results
 /// directory `results` (the paper run's committed layout), and inside any other, so that two

@@ -88,5 +88,5 @@ pub fn png_resolution(png_bytes: &[u8]) -> Option<(u32, f64)> {
     let r = png::Decoder::new(std::io::Cursor::new(png_bytes)).read_info().ok()?;
     let info = r.info();
     let d = info.pixel_dims?;
-    (d.unit == png::Unit::Meter).then(|| (info.width, d.xppu as f64 * 0.0254))
+    (d.unit == png::Unit::Meter).then_some((info.width, d.xppu as f64 * 0.0254))
 }

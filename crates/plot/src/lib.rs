@@ -411,7 +411,7 @@ fn draw_legend_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord:
         )));
     }
     let (x0, y0) = ((w as i32 - lw) / 2, (h as i32 - pitch * rows.len() as i32) / 2 + pitch / 2);
-    let style = TextStyle::from(font.clone()).color(&BLACK);
+    let style = font.clone().color(&BLACK);
     let base = area.get_base_pixel();
     let mut labels = Vec::new();
     for (k, s) in rows.iter().enumerate() {
