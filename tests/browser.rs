@@ -168,6 +168,13 @@ fn the_committed_index_html_loads_clean_shows_every_figure_and_its_tables_equal_
     let reproduction = verdicts.iter().filter(|v| ["agrees", "consistent", "inconclusive", "differs"].contains(&v.as_str())).count();
     assert_eq!(shown as usize, reproduction, "the bar covers every reproduction check");
 
+    // The departures, one line each, as many as the report's departures table has rows.
+    let lines = b.eval("document.querySelectorAll('#summary ul.departures li').length").unwrap().as_u64().unwrap();
+    let report = std::fs::read_to_string(results.join("REPORT.md")).unwrap();
+    let (_, rows) =
+        repro::site::markdown::table_under(&report, "Where the reproduction departs from the paper, and why").expect("the departures table");
+    assert!(lines > 0 && lines as usize == rows.len(), "{lines} departure lines, {} rows in REPORT.md", rows.len());
+
     // Every image decoded: the figures of the run and of the studies beside it.
     let images = b.eval("[...document.images].map(i => [i.getAttribute('src'), i.complete, i.naturalWidth])").unwrap();
     let images = images.as_array().unwrap();

@@ -171,6 +171,44 @@ fn plain(events: &[Event]) -> String {
         .collect()
 }
 
+/// The first table under the heading `heading` of `md`, as plain text: its header and its rows.
+pub fn table_under(md: &str, heading: &str) -> Option<(Vec<String>, Vec<Vec<String>>)> {
+    let events: Vec<Event> = Parser::new_ext(md, Options::ENABLE_TABLES).collect();
+    let mut i = 0;
+    let mut under = false;
+    while i < events.len() {
+        match &events[i] {
+            Event::Start(Tag::Heading { .. }) => {
+                let end = close(&events, i);
+                under = plain(&events[i + 1..end]) == heading;
+                i = end + 1;
+            }
+            Event::Start(Tag::Table(_)) if under => {
+                let end = close(&events, i);
+                let (mut head, mut rows) = (Vec::new(), Vec::new());
+                let mut j = i + 1;
+                while j < end {
+                    if let Event::Start(t @ (Tag::TableHead | Tag::TableRow)) = &events[j] {
+                        let close_at = close(&events, j);
+                        let c: Vec<String> = cells(&events[j + 1..close_at]).into_iter().map(|c| c.0).collect();
+                        if matches!(t, Tag::TableHead) {
+                            head = c;
+                        } else {
+                            rows.push(c);
+                        }
+                        j = close_at + 1;
+                    } else {
+                        j += 1;
+                    }
+                }
+                return Some((head, rows));
+            }
+            _ => i += 1,
+        }
+    }
+    None
+}
+
 /// A table's cells, each as (plain text, HTML).
 fn cells(events: &[Event]) -> Vec<(String, String)> {
     let mut out = Vec::new();

@@ -190,7 +190,7 @@ pub fn page(results: &Path, figures: &Path) -> anyhow::Result<Option<String>> {
     s += &format!("<h1>{}</h1>\n", escape(&title));
     if let Some((_, bytes)) = published(&manifest, results, figures, "verification.parquet") {
         let table = crate::engine::Table::from_parquet(&bytes).map_err(|e| anyhow::anyhow!("verification.parquet: {e}"))?;
-        s += &summary::html(&table, &slug("report-", summary::DEPARTURES))?;
+        s += &summary::html(&table, &report, &anchors)?;
     }
     s += &format!(
         "<details class=\"provenance\"><summary>Provenance</summary><p>repro {} · seed {} · stage <code>report</code>, key <code>{}</code> · manifest <code>{}</code></p></details>\n",

@@ -3,6 +3,8 @@
 //! beside it, and a link to the departures. Counted from `verification.parquet`, the same rows
 //! the report's tables show.
 
+use std::collections::BTreeMap;
+
 use super::markdown::{escape, slug};
 use crate::engine::Table;
 
@@ -12,19 +14,23 @@ pub const DEPARTURES: &str = "Where the reproduction departs from the paper, and
 /// The report's section of every check (its heading).
 const CHECKS: &str = "Reproduction checks";
 
-/// The reproduction checks' verdicts, in the bar's order, with what each means in a word.
-const REPRODUCTION: [(&str, &str); 4] = [
-    ("agrees", "agree"),
-    ("consistent", "consistent in verdict only"),
-    ("inconclusive", "inconclusive (our interval holds both outcomes)"),
-    ("differs", "differ"),
+/// The reproduction checks' verdicts, in the bar's order: the verdict, its word after a count,
+/// and what it means.
+const REPRODUCTION: [(&str, &str, &str); 4] = [
+    ("agrees", "agree", "agree with the paper"),
+    ("consistent", "consistent", "consistent in verdict only"),
+    ("inconclusive", "inconclusive", "inconclusive (our interval holds both outcomes)"),
+    ("differs", "differ", "differ from the paper"),
 ];
 
-/// The summary block; `departures` is the anchor of the report's departures section.
-pub fn html(verification: &Table, departures: &str) -> anyhow::Result<String> {
+/// The summary block: the verdict bar, and the report's departures one line each (from the
+/// table under its departures heading in `report`, the markdown the page renders), each linked to
+/// its evidence (`anchors`: a study's file to its section on the page).
+pub fn html(verification: &Table, report: &str, anchors: &BTreeMap<String, String>) -> anyhow::Result<String> {
+    let departures = slug("report-", DEPARTURES);
     let verdicts = verification.strs("verdict").map_err(|e| anyhow::anyhow!("verification.parquet: {e}"))?;
     let count = |v: &str| verdicts.iter().filter(|x| *x == v).count();
-    let total: usize = REPRODUCTION.iter().map(|(v, _)| count(v)).sum();
+    let total: usize = REPRODUCTION.iter().map(|(v, ..)| count(v)).sum();
     let mut s = String::from("<section id=\"summary\">\n");
     s += &format!("<p class=\"summary-line\"><strong>{} of {total} reproduction checks agree with the paper.</strong> ", count("agrees"));
     s += &format!(
@@ -32,20 +38,48 @@ pub fn html(verification: &Table, departures: &str) -> anyhow::Result<String> {
         count("pass"),
         count("fail"),
         count("shown"),
-        escape(departures),
+        escape(&departures),
         escape(&slug("report-", CHECKS))
     );
     s += "<div class=\"verdict-bar\" role=\"img\" aria-label=\"the reproduction checks by verdict\">\n";
-    for (v, words) in REPRODUCTION {
+    for (v, word, meaning) in REPRODUCTION {
         let n = count(v);
         if n > 0 {
             s += &format!(
                 "<span class=\"v-{v}\" data-verdict=\"{v}\" data-count=\"{n}\" style=\"flex: {n}\" title=\"{n} {}\">{n} {}</span>\n",
-                escape(words),
-                escape(v)
+                escape(meaning),
+                escape(word)
             );
         }
     }
-    s += "</div>\n</section>\n";
+    s += "</div>\n";
+    if let Some((head, rows)) = super::markdown::table_under(report, DEPARTURES) {
+        let col = |name: &str| head.iter().position(|h| h == name);
+        if let (Some(what), Some(paper), Some(ours), Some(verdict), Some(by)) =
+            (col("departure"), col("the paper"), col("this run [interval]"), col("verdict"), col("causes studied in"))
+        {
+            s += "<ul class=\"departures\">\n";
+            for r in &rows {
+                let cell = |k: usize| r.get(k).map_or("", String::as_str);
+                let v = cell(verdict);
+                let verdict_html = match super::markdown::verdict_class(v) {
+                    Some(c) => format!(" <span class=\"{c}\">{}</span>", escape(v)),
+                    None => String::new(),
+                };
+                let evidence = match anchors.get(cell(by)) {
+                    Some(a) => format!(" \u{b7} <a href=\"#{}\">{}</a>", escape(a), escape(cell(by))),
+                    None => String::new(),
+                };
+                s += &format!(
+                    "<li><strong>{}</strong>: the paper {}, this run {}{verdict_html}{evidence}</li>\n",
+                    escape(cell(what)),
+                    escape(cell(paper)),
+                    escape(cell(ours))
+                );
+            }
+            s += "</ul>\n";
+        }
+    }
+    s += "</section>\n";
     Ok(s)
 }
