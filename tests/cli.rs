@@ -766,8 +766,8 @@ fn no_legend_covers_data_in_any_figure() {
     }
     // Fig. 8's two classes, Figs. 7 and 12's key panels aside: the static, crossing and
     // reliability legends (the reliability figure's second panel has none: one per figure; the
-    // profiles have a panel per class and no legend). A legend that fits no corner is an error
-    // of the plotting code, so every figure that has one got here.
+    // profiles have a panel per class and no legend). A legend that fits no corner is drawn at
+    // the upper left with its box recorded, so the check above names what it covers.
     assert!(legends >= 5, "{legends} legends checked");
     // Every title and key row inside its own panel (so never over a neighbour's), clear of the
     // legend and of each other.

@@ -214,7 +214,7 @@ pub fn road(plan: &Plan, a: &Request) -> anyhow::Result<i32> {
         "proposed_im": im,
         "warnings": warnings,
     });
-    let pic = plot::picture(&charts(&u, &ir, &cl, &n, &g, &m.tracks[k].name), 1, (900, 420)).map_err(anyhow::Error::msg)?;
+    let pic = plot::picture(&charts(&u, &ir, &cl, &n, &g, &m.tracks[k].name), 1, (900, 400)).map_err(anyhow::Error::msg)?;
     std::fs::create_dir_all(a.out)?;
     crate::engine::store::write_atomic(&a.out.join("road.svg"), &pic.svg)?;
     crate::engine::store::write_atomic(&a.out.join("road.png"), &pic.png)?;

@@ -250,7 +250,18 @@ fn extent(c: &Chart) -> ((f64, f64), (f64, f64)) {
         y = (y.0.min(0.0), y.1.max(1.0));
     }
     let pad = if c.cells.is_empty() { 0.05 * (y.1 - y.0) } else { 0.0 };
-    (c.x_range.unwrap_or(x), c.y_range.unwrap_or((y.0 - if y.0 < 0.0 { pad } else { 0.0 }, y.1 + pad)))
+    let (x, y) = (c.x_range.unwrap_or(x), c.y_range.unwrap_or((y.0 - if y.0 < 0.0 { pad } else { 0.0 }, y.1 + pad)));
+    // A range of no width (every value the same, or a caller's degenerate range) gets one.
+    let widen = |r: (f64, f64)| {
+        if r.1 > r.0 && (r.1 - r.0).is_finite() {
+            r
+        } else if r.0.is_finite() {
+            (r.0 - 0.5, r.0 + 0.5)
+        } else {
+            (0.0, 1.0)
+        }
+    };
+    (widen(x), widen(y))
 }
 
 /// A tick label: the value to six decimals with trailing zeros cut, so round numbers carry no
@@ -389,9 +400,19 @@ fn place_legend(c: &Chart, w: u32, h: u32, least: f64) -> Result<(f64, Option<Re
             }
         }
     }
-    // No corner holds it even with the data squeezed to a third of the height: the legend is
-    // wider or taller than the plot. Drawn anyway it would cover data, so it is an error.
-    Err(PlotError::Draw(format!("the legend of {:?} fits in no corner of its plot: give the figure larger cells or shorter labels", c.title)))
+    // No corner holds it even with the data squeezed to a third of the height (a legend wider
+    // or taller than its plot, or data everywhere): it goes to the upper left, and the layout
+    // records its box, so that the layout test names the data it covers (every committed
+    // figure is tested; a user's unusual design still gets its figure).
+    let m = 6;
+    Ok((2.0, legend_size_of(c, w, h).map(|(lw, lh)| (m, m, m + lw, m + lh))))
+}
+
+/// The legend's size for a chart drawn on a `w` x `h` panel.
+fn legend_size_of(c: &Chart, w: u32, h: u32) -> Option<(i32, i32)> {
+    let mut svg = String::new();
+    let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+    legend_size(&root, c)
 }
 
 /// A panel holding only the figure's legend: one row per labelled series, centred.
