@@ -626,6 +626,11 @@ config = "variant.toml"
     assert_eq!(d.read("results/REPORT.md"), before, "the sweep does not touch REPORT.md");
     let o = d.run(&["status"]);
     assert_eq!(o.code(), 0, "{}", o.all());
+    // A sweep named like another command's figure would overwrite or delete it: exit 2.
+    d.write("reliability.toml", "base = \"pipeline.toml\"\n[[variant]]\nname = \"x\"\nset = { seed = 3 }\n");
+    let o = d.run(&["sweep", "reliability.toml"]);
+    assert!(o.code() == 2 && o.stderr().contains("rename the sweep file"), "{}", o.all());
+    assert!(d.path().join("figures/reliability.png").exists(), "the run's figure is left alone");
     // A sweep file with a typo is exit 2.
     d.write("bad.toml", "base = \"pipeline.toml\"\n[[variant]]\nname = \"x\"\nsett = {}\n");
     assert_eq!(d.run(&["sweep", "bad.toml"]).code(), 2);
@@ -716,7 +721,9 @@ fn figures_are_valid_pngs_of_the_stated_size_identical_on_every_run() {
         let svg = f.replace(".png", ".svg");
         let text = String::from_utf8(a.read(&format!("figures/{svg}"))).unwrap();
         let h_mm = print.mm() * h as f64 / w as f64;
-        assert!(text.starts_with(&format!("<svg width=\"{}mm\" height=\"{h_mm:.1}mm\"", print.mm())), "{svg}: {}", &text[..80]);
+        let head = format!("<svg width=\"{}mm\" height=\"", print.mm());
+        let printed_h: f64 = text.strip_prefix(&head).and_then(|r| r.split("mm").next()).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN);
+        assert!((printed_h - h_mm).abs() < 0.1, "{svg}: printed {printed_h} mm tall, the PNG's proportions {h_mm:.2} mm: {}", &text[..80]);
         assert!(text.contains("<text") && text.contains("font-family=\"DejaVu Sans, sans-serif\""), "{svg}: its text is text, in the font");
         assert_eq!(a.read(&format!("figures/{svg}")), b.read(&format!("figures/{svg}")), "{svg} differs between runs");
     }

@@ -372,6 +372,21 @@ pub fn sweep(
             path.display()
         )));
     }
+    // Its figure must not take the name of another's: a run's figures, the tails study's, a
+    // study's (`<study>_morris` ...), which writing its pages would overwrite or delete.
+    let taken = crate::stage_statistics::catalogue::FIGURES.iter().map(|(f, _)| f.trim_end_matches(".png")).chain(["tails"]);
+    if let Some(other) = taken.clone().find(|t| crate::plot::is_page_of(t, &stem) || crate::plot::is_page_of(&stem, t)) {
+        return Err(usage(format!(
+            "sweep file {}: its figure would be figures/{stem}, which is the figure {other} of another command: rename the sweep file",
+            path.display()
+        )));
+    }
+    if ["_morris", "_sobol", "_curves"].iter().any(|s| stem.ends_with(s)) {
+        return Err(usage(format!(
+            "sweep file {}: a name ending in _morris, _sobol or _curves is a study's figure: rename the sweep file",
+            path.display()
+        )));
+    }
     let (title, variants) = load(path)?;
     if check {
         for v in &variants {

@@ -292,7 +292,11 @@ mod tests {
         // A table without a `row` column has no anchors; "disagrees" is no verdict.
         let f = to_html_folding("# A\n\ntext\n\n## B\n\nmore\n\n# C\n\nlast\n", "x-", &BTreeMap::new(), 1, &|_| true, &|h| h == "A");
         assert_eq!(f.matches("<details").count(), 1, "{f}");
-        assert!(f.contains("<details class=\"section\"><summary><h2 id=\"x-a\">A</h2>\n</summary>") && f.find("</details>") < f.find("x-c"), "{f}");
+        assert!(
+            f.contains("<details class=\"section\"><summary><h2 id=\"x-a\">A</h2>\n</summary>")
+                && f.find("</details>").unwrap() < f.find("x-c").unwrap(),
+            "{f}"
+        );
         let t = to_html("| a | b |\n|---|---|\n| 1 | disagrees |\n", "", &BTreeMap::new(), 0, &|_| true);
         assert!(!t.contains("id=\"check-") && !t.contains("class=\"v-"), "{t}");
         // A rule that ends in a verdict word is no verdict; in a table with a verdict column

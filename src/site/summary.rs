@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 
 use super::markdown::{escape, slug};
 use crate::engine::Table;
+use crate::stage_statistics::check::Verdict;
 
 /// The report's section that lists the departures (its heading).
 pub const DEPARTURES: &str = "Where the reproduction departs from the paper, and why";
@@ -16,11 +17,11 @@ const CHECKS: &str = "Reproduction checks";
 
 /// The reproduction checks' verdicts, in the bar's order: the verdict, its word after a count,
 /// and what it means.
-const REPRODUCTION: [(&str, &str, &str); 4] = [
-    ("agrees", "agree", "agree with the paper"),
-    ("consistent", "consistent", "consistent in verdict only"),
-    ("inconclusive", "inconclusive", "inconclusive (our interval holds both outcomes)"),
-    ("differs", "differ", "differ from the paper"),
+const REPRODUCTION: [(Verdict, &str, &str); 4] = [
+    (Verdict::Agrees, "agree", "agree with the paper"),
+    (Verdict::Consistent, "consistent", "consistent in verdict only"),
+    (Verdict::Inconclusive, "inconclusive", "inconclusive (our interval holds both outcomes)"),
+    (Verdict::Differs, "differ", "differ from the paper"),
 ];
 
 /// The summary block: the verdict bar, and the report's departures one line each (from the
@@ -29,24 +30,26 @@ const REPRODUCTION: [(&str, &str, &str); 4] = [
 pub fn html(verification: &Table, report: &str, anchors: &BTreeMap<String, String>) -> anyhow::Result<String> {
     let departures = slug("report-", DEPARTURES);
     let verdicts = verification.strs("verdict").map_err(|e| anyhow::anyhow!("verification.parquet: {e}"))?;
-    let count = |v: &str| verdicts.iter().filter(|x| *x == v).count();
-    let total: usize = REPRODUCTION.iter().map(|(v, ..)| count(v)).sum();
+    // Counted by the verdicts' own names, as verification.parquet writes them.
+    let count = |v: Verdict| verdicts.iter().filter(|x| *x == v.name()).count();
+    let total: usize = REPRODUCTION.iter().map(|(v, ..)| count(*v)).sum();
     let mut s = String::from("<section id=\"summary\">\n");
-    s += &format!("<p class=\"summary-line\"><strong>{} of {total} reproduction checks agree with the paper.</strong> ", count("agrees"));
+    s += &format!("<p class=\"summary-line\"><strong>{} of {total} reproduction checks agree with the paper.</strong> ", count(Verdict::Agrees));
     s += &format!(
         "Formula checks (the paper's equations transcribed): {} pass, {} fail. Calibration: {} values shown, never counted as agreement. <a href=\"#{}\">The departures, and why</a> · <a href=\"#{}\">every check</a></p>\n",
-        count("pass"),
-        count("fail"),
-        count("shown"),
+        count(Verdict::Pass),
+        count(Verdict::Fail),
+        count(Verdict::Shown),
         escape(&departures),
         escape(&slug("report-", CHECKS))
     );
     s += "<div class=\"verdict-bar\" role=\"img\" aria-label=\"the reproduction checks by verdict\">\n";
-    for (v, word, meaning) in REPRODUCTION {
-        let n = count(v);
+    for (verdict, word, meaning) in REPRODUCTION {
+        let (n, v) = (count(verdict), verdict.name());
         if n > 0 {
             s += &format!(
-                "<span class=\"v-{v}\" data-verdict=\"{v}\" data-count=\"{n}\" style=\"flex: {n}\" title=\"{n} {}\">{n} {}</span>\n",
+                "<span class=\"{}\" data-verdict=\"{v}\" data-count=\"{n}\" style=\"flex: {n}\" title=\"{n} {}\">{n} {}</span>\n",
+                verdict.css_class(),
                 escape(meaning),
                 escape(word)
             );

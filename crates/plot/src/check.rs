@@ -22,7 +22,7 @@ pub fn print_defects(svg: &[u8]) -> Vec<String> {
     let head = svg.split('>').next().unwrap_or("");
     let (w_mm, h_mm) = (attributes(head, "width").first().and_then(|v| mm(v)), attributes(head, "height").first().and_then(|v| mm(v)));
     let view: Vec<f64> = attributes(head, "viewBox").first().map_or(Vec::new(), |v| v.split(' ').filter_map(|x| x.parse().ok()).collect());
-    let (Some(w_mm), Some(h_mm), [_, _, vw, _]) = (w_mm, h_mm, view.as_slice()) else {
+    let (Some(w_mm), Some(h_mm), [_, _, vw, vh]) = (w_mm, h_mm, view.as_slice()) else {
         return vec![format!("no printed size in millimetres and viewBox in {head:?}")];
     };
     if ![Print::Single.mm(), Print::Double.mm()].contains(&w_mm) {
@@ -31,7 +31,8 @@ pub fn print_defects(svg: &[u8]) -> Vec<String> {
     if h_mm > PAGE_HEIGHT_MM + 0.05 {
         out.push(format!("printed {h_mm} mm tall: over the page's {PAGE_HEIGHT_MM} mm"));
     }
-    let per_unit = w_mm / vw;
+    // A viewer fits the viewBox into the printed box keeping its proportions: the smaller scale.
+    let per_unit = (w_mm / vw).min(h_mm / vh);
     let pt = |units: f64| units * per_unit * 72.0 / 25.4;
     let texts = attributes(svg, "font-size");
     if texts.is_empty() {
@@ -44,11 +45,24 @@ pub fn print_defects(svg: &[u8]) -> Vec<String> {
             Err(_) => out.push(format!("font-size {v:?} is not a number")),
         }
     }
-    for v in attributes(svg, "stroke-width") {
-        match v.parse::<f64>() {
+    // Every stroked element's line: its stroke-width, or SVG's default of 1 unit.
+    for tag in svg.split('<').skip(1).map(|t| t.split('>').next().unwrap_or("")) {
+        let stroked = attributes(tag, "stroke").first().is_some_and(|v| *v != "none");
+        let width = attributes(tag, "stroke-width").first().map_or(if stroked { "1" } else { "0" }, |v| *v);
+        match width.parse::<f64>() {
             Ok(u) if u == 0.0 || u * per_unit + 1e-9 >= THINNEST_PRINTED_MM => {}
-            Ok(u) => out.push(format!("a line of {:.3} pt (stroke-width {v}), under 0.25 pt", pt(u))),
-            Err(_) => out.push(format!("stroke-width {v:?} is not a number")),
+            Ok(u) => out.push(format!("a line of {:.3} pt (stroke-width {width}), under 0.25 pt", pt(u))),
+            Err(_) => out.push(format!("stroke-width {width:?} is not a number")),
+        }
+        // Sizes this check does not read are refused rather than passed unread.
+        if tag.contains(" style=\"") || tag.contains(" transform=\"scale") {
+            out.push(format!(
+                "a size set by style or a scale transform, which this check does not read: <{}>",
+                tag.chars().take(80).collect::<String>()
+            ));
+        }
+        if tag.starts_with("text ") && attributes(tag, "font-size").is_empty() {
+            out.push("a text without a font-size".into());
         }
     }
     out.sort();

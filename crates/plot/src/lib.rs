@@ -1,14 +1,14 @@
-//! Pictures: charts laid out with plotters into an SVG drawing, then turned by resvg into the
-//! published SVG (its text shaped by the font's own advances and kerning and written as
-//! outlines, so it reads the same in any browser, offline) and the PNG rasterised from it. One
-//! drawing, two files, both byte-stable.
+//! Pictures: charts laid out with plotters into an SVG drawing, which is the published SVG
+//! (its text kept as text, in DejaVu Sans, sized in millimetres at its print width), and the
+//! PNG rasterised from it by resvg at 600 dpi. One drawing, two files, both byte-stable.
 //!
 //! Text uses only the DejaVu Sans font embedded in the binary (`crates/plot/src/fonts`), for plotters'
 //! layout estimates (`ab_glyph`) and for resvg's shaping alike, never the host's fonts, so a
 //! figure is byte-identical on every host and can be cached by content like every other
 //! artifact. Tick labels carry no needless ".0" and never "-0" ([`tick`]); a legend goes to the
 //! first corner of its plot that holds no data, or above the data when none does ([`Layout`]
-//! records where, for the tests). No file is written here; stages and the CLI do that.
+//! records where, for the tests). [`check`] holds a figure to a journal's artwork rules. No
+//! file is written here; stages and the CLI do that.
 
 pub mod check;
 pub mod glyph;
@@ -384,7 +384,8 @@ fn place_legend(c: &Chart, w: u32, h: u32, least: f64) -> Result<(f64, Option<Re
         let mut svg = String::new();
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         let l = draw_at(&root, c, headroom, None)?;
-        let Some((lw, lh)) = legend_size(&root, c) else { return Ok((0.0, None)) };
+        // No legend: the headroom its figure's shared scale asks for, no box.
+        let Some((lw, lh)) = legend_size(&root, c) else { return Ok((least, None)) };
         let p = l.plot;
         let m = 6;
         let corners = [
@@ -706,7 +707,13 @@ pub fn scale(w: u32, print: Print) -> f64 {
 /// PNG's size in pixels (600 dpi at the print width), the grid and the scale.
 pub(crate) fn canvas(n: usize, cols: usize, cell: (u32, u32), print: Print) -> ((u32, u32), (u32, u32), usize, usize, f64) {
     let cols = cols.clamp(1, n.max(1));
-    let rows = n.div_ceil(cols).max(1);
+    grid(n.div_ceil(cols).max(1), cols, cell, print)
+}
+
+/// The canvas of a grid of `rows` x `cols` cells, whatever number of charts fills it (a figure's
+/// last page keeps its columns, so its panels are the others' size).
+pub(crate) fn grid(rows: usize, cols: usize, cell: (u32, u32), print: Print) -> ((u32, u32), (u32, u32), usize, usize, f64) {
+    let (rows, cols) = (rows.max(1), cols.max(1));
     let (w, h) = (cell.0 * cols as u32, cell.1 * rows as u32);
     let s = scale(w, print);
     // Down, so that the smallest text is never below its size by rounding.
@@ -767,8 +774,7 @@ pub fn layouts(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) ->
     draw_all(&areas, charts)
 }
 
-/// A figure twice from one drawing: SVG (its text as outlines of the embedded font, so it looks
-/// the same anywhere, offline) and the PNG rasterised from that SVG.
+/// A figure twice from one drawing: the SVG (its text as text) and the PNG rasterised from it.
 pub struct Picture {
     pub svg: Vec<u8>,
     pub png: Vec<u8>,
@@ -785,11 +791,17 @@ pub fn picture(charts: &[Chart], cols: usize, cell: (u32, u32)) -> Result<Pictur
     picture_at(charts, cols, cell, Print::Double)
 }
 
-/// Charts laid out in a grid of `cols` columns, each `cell` pixels (the PNG's size), as SVG and
-/// PNG, with text that prints at 6 pt or more at the width `print` (`scale`).
+/// Charts laid out in a grid of `cols` columns of `cell`s (their proportions), as SVG and PNG,
+/// with text that prints at 7 pt or more at the width `print` (`scale`).
 pub fn picture_at(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) -> Result<Picture, PlotError> {
+    let (_, _, rows, cols, _) = canvas(charts.len(), cols, cell, print);
+    picture_grid(charts, rows, cols, cell, print)
+}
+
+/// Charts in a grid of `rows` x `cols` cells (empty cells where there are fewer charts).
+fn picture_grid(charts: &[Chart], rows: usize, cols: usize, cell: (u32, u32), print: Print) -> Result<Picture, PlotError> {
     init();
-    let ((w, h), px, rows, cols, _) = canvas(charts.len(), cols, cell, print);
+    let ((w, h), px, rows, cols, _) = grid(rows, cols, cell, print);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
@@ -801,20 +813,42 @@ pub fn picture_at(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print)
     render_at(&svg, (w, h), px, print)
 }
 
-/// How many rows of `cell`s in `cols` columns a page holds at `print`'s width (at least one).
+/// How many rows of `cell`s in `cols` columns a page holds at `print`'s width (at least one),
+/// measured on the canvas as drawn (its units rounded down).
 pub fn rows_per_page(cols: usize, cell: (u32, u32), print: Print) -> usize {
+    let tall = |rows: usize| {
+        let ((w, h), ..) = grid(rows, cols, cell, print);
+        print.mm() * h as f64 / w as f64
+    };
     let row_mm = print.mm() * cell.1 as f64 / (cell.0 as f64 * cols.max(1) as f64);
-    ((PAGE_HEIGHT_MM / row_mm).floor() as usize).max(1)
+    let mut rows = ((PAGE_HEIGHT_MM / row_mm).floor() as usize).max(1);
+    while rows > 1 && tall(rows) > PAGE_HEIGHT_MM {
+        rows -= 1;
+    }
+    rows
 }
 
 /// Charts as `picture_at` lays them out, split into pages of whole rows, each at most a page
-/// tall: one picture for a figure that fits a page.
+/// tall: one picture for a figure that fits a page. On several pages every page keeps the
+/// figure's columns (its panels one size) and the figure's key panel, when its last chart is
+/// one, is on every page.
 pub fn pages(charts: &[Chart], cols: usize, cell: (u32, u32), print: Print) -> Result<Vec<Picture>, PlotError> {
-    let per = rows_per_page(cols, cell, print) * cols.max(1);
-    if charts.is_empty() {
+    let cols = cols.max(1);
+    let rows = rows_per_page(cols, cell, print);
+    if charts.len() <= rows * cols {
         return Ok(vec![picture_at(charts, cols, cell, print)?]);
     }
-    charts.chunks(per).map(|page| picture_at(page, cols, cell, print)).collect()
+    let (key, body) = match charts.split_last() {
+        Some((k, rest)) if k.legend_only => (Some(k), rest),
+        _ => (None, charts),
+    };
+    let per = (rows * cols).saturating_sub(usize::from(key.is_some())).max(1);
+    body.chunks(per)
+        .map(|chunk| {
+            let page: Vec<Chart> = chunk.iter().chain(key).cloned().collect();
+            picture_grid(&page, page.len().div_ceil(cols), cols, cell, print)
+        })
+        .collect()
 }
 
 /// The file stems of a figure's `n` pages: `stem` for one page, `stem_p1`, `stem_p2`, ... for more.
@@ -841,8 +875,8 @@ fn fonts() -> resvg::usvg::FontdbResolver {
     })
 }
 
-/// An SVG drawing: its text shaped by the font's own advances and kerning and turned into
-/// outlines (the published SVG), then rasterised on white (the PNG).
+/// An SVG drawing `w` x `h` units as it is published (its text as text) and rasterised on white
+/// at `w` x `h` pixels, its text shaped by the embedded font's own advances and kerning.
 pub fn render(svg: &str, w: u32, h: u32) -> Result<Picture, PlotError> {
     render_at(svg, (w, h), (w, h), Print::Double)
 }
@@ -856,7 +890,7 @@ pub(crate) fn render_at(svg: &str, canvas: (u32, u32), px: (u32, u32), print: Pr
     let opt = resvg::usvg::Options { font_family: "DejaVu Sans".into(), ..Default::default() };
     let tree = resvg::usvg::Tree::from_str(svg, &opt, &resolvers).map_err(|e| PlotError::Draw(format!("SVG: {e}")))?;
     let (w_mm, h_mm) = (print.mm(), print.mm() * canvas.1 as f64 / canvas.0 as f64);
-    let sized = format!("width=\"{w_mm}mm\" height=\"{h_mm:.1}mm\"");
+    let sized = format!("width=\"{w_mm}mm\" height=\"{h_mm:.2}mm\"");
     let out = svg
         .replacen(&format!("<svg width=\"{}\" height=\"{}\"", canvas.0, canvas.1), &format!("<svg {sized}"), 1)
         .replace("font-family=\"sans-serif\"", "font-family=\"DejaVu Sans, sans-serif\"");
@@ -996,6 +1030,34 @@ mod tests {
         assert_eq!(check::print_defects(svg("175mm", "241mm", 7.0 * pt, 0.25 * pt).as_bytes()).len(), 1);
         assert!(check::print_defects(svg("120mm", "100mm", 7.0 * pt, 0.25 * pt).as_bytes()).iter().any(|d| d.contains("neither a column")));
         assert_eq!(check::print_defects(b"<svg width=\"175\" height=\"100\">").len(), 1);
+        // A stroke of SVG's default width, 1 unit, on a canvas of 3000 units over 175 mm: 0.17 pt.
+        let thin = "<svg width=\"175mm\" height=\"100mm\" viewBox=\"0 0 3000 1714\"><text font-size=\"80\">1</text><line stroke=\"black\"/></svg>";
+        assert_eq!(check::print_defects(thin.as_bytes()).len(), 1, "{:?}", check::print_defects(thin.as_bytes()));
+        let styled = svg("175mm", "100mm", 7.0 * pt, 0.25 * pt).replace("<path", "<text style=\"font-size:1px\">2</text><path");
+        assert!(!check::print_defects(styled.as_bytes()).is_empty());
+    }
+
+    #[test]
+    fn panels_that_share_a_scale_draw_a_value_at_one_height_with_or_without_a_legend() {
+        let pts: Vec<(f64, f64)> = (0..30).map(|i| (i as f64, 1.0 + (i as f64 / 4.0).sin())).collect();
+        let with = Chart {
+            title: "with".into(),
+            series: vec![Series::line("a legend that needs room above the data", pts.clone(), COLORS[0])],
+            y_range: Some((0.0, 2.0)),
+            same_y: true,
+            ..Default::default()
+        };
+        let without = Chart { title: "without".into(), series: vec![Series::line("", pts, COLORS[1])], ..with.clone() };
+        let l = layouts(&[with.clone(), without.clone()], 2, (560, 380), Print::Double).unwrap();
+        assert!(l[0].legend.is_some());
+        // The heights (the panels' widths may differ by a pixel of the grid's rounding).
+        let rel = |k: usize| l[k].data.iter().map(|p| p.1 - l[k].plot.1).collect::<Vec<_>>();
+        assert_eq!(l[0].plot.3 - l[0].plot.1, l[1].plot.3 - l[1].plot.1);
+        assert_eq!(rel(0), rel(1), "one value, one height in both panels");
+        // Without same_y the panel without a legend keeps its own, taller, scale.
+        let free = layouts(&[Chart { same_y: false, ..with }, Chart { same_y: false, ..without }], 2, (560, 380), Print::Double).unwrap();
+        let top = |l: &Layout| l.data.iter().map(|p| p.1 - l.plot.1).min().unwrap();
+        assert!(top(&free[1]) < top(&free[0]), "the free panel's data reach higher");
     }
 
     #[test]

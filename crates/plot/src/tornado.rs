@@ -141,8 +141,14 @@ fn key<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>) -> Re
 /// Panels in a grid of `cols` columns, each `cell` pixels, under one key, as SVG and PNG whose
 /// text prints at 7 pt or more at the full text width (`super::scale`).
 pub fn picture(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<super::Picture, PlotError> {
+    let (_, _, rows, cols, _) = super::canvas(panels.len(), cols, cell, super::Print::Double);
+    picture_grid(panels, rows, cols, cell)
+}
+
+/// Panels in a grid of `rows` x `cols` cells under the key (empty cells where there are fewer).
+fn picture_grid(panels: &[Panel], rows: usize, cols: usize, cell: (u32, u32)) -> Result<super::Picture, PlotError> {
     super::init();
-    let ((w, body), _, rows, cols, _) = super::canvas(panels.len(), cols, cell, super::Print::Double);
+    let ((w, body), _, rows, cols, _) = super::grid(rows, cols, cell, super::Print::Double);
     let h = body + KEY_HEIGHT;
     let mut svg = String::new();
     {
@@ -162,14 +168,21 @@ pub fn picture(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<super:
 /// a page tall: one picture when they fit one page.
 pub fn pages(panels: &[Panel], cols: usize, cell: (u32, u32)) -> Result<Vec<super::Picture>, PlotError> {
     let print = super::Print::Double;
-    let ((w, _), ..) = super::canvas(cols.max(1), cols, cell, print);
-    let s = super::scale(cell.0 * cols.max(1) as u32, print);
-    let most = super::PAGE_HEIGHT_MM / print.mm() * w as f64;
-    let rows = (((most - KEY_HEIGHT as f64) / (cell.1 as f64 / s)).floor() as usize).max(1);
-    if panels.is_empty() {
+    let cols = cols.max(1);
+    // The most rows whose canvas, as drawn (its units rounded down), with the key is a page.
+    let tall = |rows: usize| {
+        let ((w, body), ..) = super::grid(rows, cols, cell, print);
+        print.mm() * (body + KEY_HEIGHT) as f64 / w as f64
+    };
+    let mut rows = 1;
+    while tall(rows + 1) <= super::PAGE_HEIGHT_MM {
+        rows += 1;
+    }
+    if panels.len() <= rows * cols {
         return Ok(vec![picture(panels, cols, cell)?]);
     }
-    panels.chunks(rows * cols.max(1)).map(|p| picture(p, cols, cell)).collect()
+    // Every page keeps the figure's columns, so that its panels are one size.
+    panels.chunks(rows * cols).map(|p| picture_grid(p, p.len().div_ceil(cols), cols, cell)).collect()
 }
 
 #[cfg(test)]
@@ -190,7 +203,8 @@ mod tests {
         let (w, h, ink) = crate::inspect::inspect(&a).unwrap();
         // The panels' pixels and the key's strip above them.
         assert_eq!(w, 4134);
-        assert!(h > 4134 * 300 / 1000 && h < 4134 * 400 / 1000, "{h}");
+        // The panels' 300 of 1000 and the key's six rows above them.
+        assert!(h > 4134 * 300 / 1000 && h < 4134 * 500 / 1000, "{h}");
         assert!(ink > 0.02 && ink < 0.6, "ink {ink}");
     }
 }

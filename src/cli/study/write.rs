@@ -44,10 +44,12 @@ impl Outputs<'_> {
             ("sobol", self.sobol_charts(), (700, 240 + 22 * self.kept.len() as u32)),
             ("curves", self.curve_charts(), (560, 420)),
         ] {
-            if charts.is_empty() {
-                continue;
-            }
-            let pics = crate::plot::pages(&charts, 2, cell, crate::plot::Print::Double).map_err(anyhow::Error::msg)?;
+            // No charts: no pages, and an earlier run's pages of this figure are removed.
+            let pics = if charts.is_empty() {
+                Vec::new()
+            } else {
+                crate::plot::pages(&charts, 2, cell, crate::plot::Print::Double).map_err(anyhow::Error::msg)?
+            };
             out.extend(super::super::pages::write(figures, &format!("{s}_{name}"), &pics)?);
         }
         out.push(write(results.join(format!("{}.md", s.to_uppercase())), self.markdown().as_bytes())?);
